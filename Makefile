@@ -1,0 +1,27 @@
+# jamflow: the two commands a newcomer needs are `make campaign` and `make test`.
+VENV ?= .venv
+PY := $(VENV)/bin/python
+CORES ?= 2
+
+.PHONY: setup campaign test lint dryrun clean
+
+# Create the virtual environment and install jamflow with LAMMPS, Snakemake and the test tools.
+$(VENV)/.installed: pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[dev]"
+	touch $@
+
+setup: $(VENV)/.installed
+
+# Set up, then run the default campaign of config.yaml end to end.
+campaign: setup
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(VENV)/bin/snakemake --cores $(CORES)
+
+# The test suite and the linter.
+test: setup
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(VENV)/bin/ruff check src tests benchmarks
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(PY) -m pytest -q
+
+clean:
+	rm -rf results logs .snakemake

@@ -1,0 +1,1 @@
+"""Sub-commands of the ``jamflow`` command line (see :mod:`jamflow.cli`)."""
