@@ -1,0 +1,255 @@
+"""The contact network of one frame of a 2D packing in a sheared periodic box.
+
+Conventions
+-----------
+Box (LAMMPS triclinic convention, 2D): the cell is spanned by ``a = (Lx, 0)`` and
+``b = (xy, Ly)``; ``xy`` is the tilt, and the shear strain of the box is ``xy / Ly``
+(modulo the flips LAMMPS makes at ``|xy| > Lx/2``).
+
+Contacts: contact ``c`` joins particles ``i[c]`` and ``j[c]``. Its periodic image shift
+``shift[c] = (sx, sy)`` says which image of ``j`` touches ``i``::
+
+    r_j_image = positions[j] + sx * a + sy * b
+    branch[c] = r_j_image - positions[i]          # points from i to j
+
+Forces: ``fn[c] >= 0`` is the magnitude of the (repulsive) normal force and ``ft[c]`` the
+tangential force vector, both acting *on particle i due to j*. The total contact force on ``i``
+is therefore ``-fn * n + ft`` with ``n = branch / |branch|``; particle ``j`` feels the opposite.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: A contact force is "finite" (force-bearing) when its magnitude is at least this (SI section VI).
+FINITE_FORCE = 1e-7
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.ascontiguousarray(a)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class Box:
+    """A 2D periodic, possibly sheared, box: ``Lx``, ``Ly`` and tilt ``xy`` (LAMMPS convention)."""
+
+    Lx: float
+    Ly: float
+    xy: float = 0.0
+
+    def __post_init__(self):
+        if not (self.Lx > 0 and self.Ly > 0):
+            raise ValueError(f"box lengths must be positive, got Lx={self.Lx}, Ly={self.Ly}")
+
+    @property
+    def area(self) -> float:
+        return float(self.Lx * self.Ly)
+
+    @property
+    def vectors(self) -> np.ndarray:
+        """The lattice vectors as rows, shape (2, 2): ``[[Lx, 0], [xy, Ly]]``."""
+        return np.array([[self.Lx, 0.0], [self.xy, self.Ly]])
+
+    def minimum_image_shift(self, delta: np.ndarray) -> np.ndarray:
+        """Integer image shifts ``s`` (M, 2) that bring ``delta + s @ vectors`` nearest to zero.
+
+        ``delta`` has shape (M, 2). The y image is chosen first, then x, as LAMMPS does for
+        triclinic boxes; for ``|xy| <= Lx/2`` this is the nearest image of any pair closer
+        than half the box height.
+        """
+        delta = np.asarray(delta, dtype=float).reshape(-1, 2)
+        sy = -np.rint(delta[:, 1] / self.Ly)
+        dx = delta[:, 0] + sy * self.xy
+        sx = -np.rint(dx / self.Lx)
+        return np.stack([sx, sy], axis=1).astype(np.int64)
+
+    def shift_vectors(self, shift: np.ndarray) -> np.ndarray:
+        """Cartesian displacement (M, 2) of integer image shifts (M, 2)."""
+        return np.asarray(shift, dtype=float) @ self.vectors
+
+
+@dataclass(frozen=True)
+class ContactNetwork:
+    """Particles and contacts of one frame. Build it with :meth:`from_arrays`.
+
+    Attributes (all read-only numpy arrays)
+    ----------
+    positions : (N, 2) float
+    radii : (N,) float
+    box : :class:`Box`
+    i, j : (C,) int
+        The two particles of each contact.
+    fn : (C,) float
+        Normal force magnitude on ``i`` (repulsive >= 0).
+    ft : (C, 2) float
+        Tangential force vector on ``i``.
+    branch : (C, 2) float
+        Vector from ``i`` to the touching image of ``j``.
+    shift : (C, 2) int
+        Image of ``j`` that touches ``i`` (see module docstring).
+    masses : (N,) float or None
+    velocities : (N, 2) float or None
+    """
+
+    positions: np.ndarray
+    radii: np.ndarray
+    box: Box
+    i: np.ndarray
+    j: np.ndarray
+    fn: np.ndarray
+    ft: np.ndarray
+    branch: np.ndarray
+    shift: np.ndarray
+    masses: np.ndarray | None = None
+    velocities: np.ndarray | None = None
+    meta: dict = field(default_factory=dict, compare=False)
+
+    @classmethod
+    def from_arrays(
+        cls,
+        positions,
+        radii,
+        box,
+        i,
+        j,
+        fn,
+        ft,
+        branch=None,
+        shift=None,
+        masses=None,
+        velocities=None,
+        meta: dict | None = None,
+    ) -> ContactNetwork:
+        """Validate plain arrays and build a network.
+
+        ``box`` is a :class:`Box` or a tuple ``(Lx, Ly, xy)``. ``ft`` may be (C, 2) vectors or
+        (C,) signed magnitudes along the tangent ``t = (-n_y, n_x)``. When ``shift`` is missing
+        it is derived by the minimum-image convention; when ``branch`` is missing it is derived
+        from the positions and the shifts.
+        """
+        if not isinstance(box, Box):
+            box = Box(*map(float, box))
+        positions = np.asarray(positions, dtype=float)
+        n = positions.shape[0]
+        if positions.ndim != 2 or positions.shape[1] != 2:
+            raise ValueError(f"positions must have shape (N, 2), got {positions.shape}")
+        radii = np.broadcast_to(np.asarray(radii, dtype=float), (n,)).copy()
+        if np.any(radii <= 0):
+            raise ValueError("radii must be positive")
+        i = np.asarray(i, dtype=np.int64).reshape(-1)
+        j = np.asarray(j, dtype=np.int64).reshape(-1)
+        nc = i.size
+        if j.size != nc:
+            raise ValueError(f"i and j must have the same length, got {nc} and {j.size}")
+        for name, idx in (("i", i), ("j", j)):
+            if nc and (idx.min() < 0 or idx.max() >= n):
+                bad = int(np.flatnonzero((idx < 0) | (idx >= n))[0])
+                raise ValueError(
+                    f"contact {bad}: particle index {name}={idx[bad]} out of range 0..{n - 1}"
+                )
+        if np.any(i == j):
+            bad = int(np.flatnonzero(i == j)[0])
+            raise ValueError(f"contact {bad} joins particle {i[bad]} to itself")
+        fn = np.asarray(fn, dtype=float).reshape(-1)
+        if fn.size != nc:
+            raise ValueError(f"fn must have one entry per contact ({nc}), got {fn.size}")
+        if np.any(fn < 0):
+            raise ValueError("normal force magnitudes fn must be >= 0 (repulsive contacts)")
+
+        if shift is None:
+            delta = positions[j] - positions[i]
+            shift = box.minimum_image_shift(delta)
+        shift = np.asarray(shift, dtype=np.int64).reshape(nc, 2)
+        if branch is None:
+            branch = positions[j] + box.shift_vectors(shift) - positions[i]
+        branch = np.asarray(branch, dtype=float).reshape(nc, 2)
+
+        ft = np.asarray(ft, dtype=float)
+        if ft.shape == (nc,):
+            dist = np.linalg.norm(branch, axis=1)
+            nrm = branch / np.where(dist > 0, dist, 1.0)[:, None]
+            ft = ft[:, None] * np.stack([-nrm[:, 1], nrm[:, 0]], axis=1)
+        ft = ft.reshape(nc, 2)
+
+        if masses is not None:
+            masses = _readonly(np.broadcast_to(np.asarray(masses, dtype=float), (n,)).copy())
+        if velocities is not None:
+            velocities = _readonly(np.asarray(velocities, dtype=float).reshape(n, 2))
+        return cls(
+            positions=_readonly(positions),
+            radii=_readonly(radii),
+            box=box,
+            i=_readonly(i),
+            j=_readonly(j),
+            fn=_readonly(fn),
+            ft=_readonly(ft),
+            branch=_readonly(branch),
+            shift=_readonly(shift),
+            masses=masses,
+            velocities=velocities,
+            meta=dict(meta or {}),
+        )
+
+    # -- derived per-contact quantities -------------------------------------------------
+    @property
+    def n_particles(self) -> int:
+        return int(self.positions.shape[0])
+
+    @property
+    def n_contacts(self) -> int:
+        return int(self.i.size)
+
+    @property
+    def distance(self) -> np.ndarray:
+        """Centre-centre distance of each contact, (C,)."""
+        return np.linalg.norm(self.branch, axis=1)
+
+    @property
+    def overlap(self) -> np.ndarray:
+        """Overlap ``r_i + r_j - d`` of each contact, (C,). Positive for touching disks."""
+        return self.radii[self.i] + self.radii[self.j] - self.distance
+
+    @property
+    def normal(self) -> np.ndarray:
+        """Unit vector from ``i`` to ``j``, (C, 2)."""
+        d = self.distance
+        return self.branch / np.where(d > 0, d, 1.0)[:, None]
+
+    @property
+    def ft_magnitude(self) -> np.ndarray:
+        return np.linalg.norm(self.ft, axis=1)
+
+    @property
+    def force_on_i(self) -> np.ndarray:
+        """Total contact force on particle ``i`` of each contact, (C, 2)."""
+        return -self.fn[:, None] * self.normal + self.ft
+
+    @property
+    def force_magnitude(self) -> np.ndarray:
+        """|f| = sqrt(fn^2 + |ft|^2) of each contact, (C,)."""
+        return np.hypot(self.fn, self.ft_magnitude)
+
+    def net_contact_force(self) -> np.ndarray:
+        """Sum of contact forces on every particle, (N, 2)."""
+        f = self.force_on_i
+        total = np.zeros((self.n_particles, 2))
+        np.add.at(total, self.i, f)
+        np.add.at(total, self.j, -f)
+        return total
+
+    def contact_mask(self, which: str = "geometric") -> np.ndarray:
+        """Which contacts count as contacts, (C,) bool.
+
+        ``"geometric"``: every listed contact with positive overlap (a contact list from LAMMPS
+        holds only touching pairs, so this is all of them unless the list is padded).
+        ``"force"``: only force-bearing contacts, ``|f| >= 1e-7`` (SI section VI).
+        """
+        if which == "geometric":
+            return self.overlap > 0
+        if which == "force":
+            return self.force_magnitude >= FINITE_FORCE
+        raise ValueError(f"contact criterion must be 'geometric' or 'force', got {which!r}")
