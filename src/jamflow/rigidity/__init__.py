@@ -1,0 +1,202 @@
+"""The (k, l) pebble game on multigraphs: independence, rigid clusters and stressed regions.
+
+This implements the pebble game of Jacobs & Hendrickson (1997) in the general (k, l) form of
+Lee & Streinu (2008), as described in SI section II. Each vertex starts with ``k`` pebbles; an
+edge is independent when ``l + 1`` pebbles can be gathered on its two ends. ``(2, 2)`` is the
+frictionless game and ``(3, 2)`` the frictional one used by the SI for periodic boxes (a
+sticking contact is a double edge, a sliding one a single edge); ``(3, 3)`` is Henkes et al.
+(2016); ``(2, 3)`` is the bar-joint framework in the open plane.
+
+>>> import numpy as np
+>>> from jamflow.rigidity import pebble_game
+>>> triangle = np.array([[0, 1], [1, 2], [2, 0]])
+>>> res = pebble_game(3, triangle, k=2, l=3)        # a rigid triangle in the plane
+>>> res.n_floppy_modes, res.independent.tolist()
+(0, [True, True, True])
+>>> res = pebble_game(3, triangle, k=2, l=2)        # on a torus, a triangle is floppy
+>>> res.n_floppy_modes, res.vertex_cluster.tolist()
+(1, [-1, -1, -1])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from jamflow.rigidity import _pebble_core
+
+__all__ = ["PebbleGameResult", "pebble_game", "check_kl"]
+
+
+def check_kl(k: int, l: int) -> tuple[int, int]:
+    """Validate ``(k, l)``: integers with ``k >= 1`` and ``0 <= l < 2k`` (the matroidal range)."""
+    if int(k) != k or int(l) != l:
+        raise ValueError(f"(k, l) must be integers, got ({k!r}, {l!r})")
+    k, l = int(k), int(l)
+    if k < 1 or not (0 <= l < 2 * k):
+        raise ValueError(
+            f"(k, l) = ({k}, {l}) is outside the range 0 <= l < 2k where the pebble game works"
+        )
+    return k, l
+
+
+def _readonly(a):
+    a = np.ascontiguousarray(a)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class PebbleGameResult:
+    """Outcome of :func:`pebble_game`. All arrays are read-only.
+
+    Attributes
+    ----------
+    k, l : int
+    n_vertices, n_edges : int
+    independent : (E,) bool
+        Edge was covered by a pebble when the edges were inserted in the given order.
+    stressed : (E,) bool
+        Edge lies on a circuit of the (k, l)-sparsity matroid, i.e. in an over-constrained
+        region: every redundant edge and every independent edge of the smallest tight block a
+        redundant edge closes. Independent of insertion order.
+    n_independent, n_redundant, n_stressed : int
+    n_free_pebbles : int
+        ``k * n - n_independent``.
+    n_floppy_modes : int
+        ``n_free_pebbles - l``: floppy modes beyond the ``l`` trivial motions.
+    vertex_cluster : (n,) int
+        Rigid-cluster label (0..C-1) of each vertex; -1 for a vertex in no tight subgraph with
+        at least two vertices. Lower range ``l <= k`` only.
+    edge_cluster : (E,) int
+        Label shared by both ends of an edge, or -1. Lower range only.
+    n_clusters : int
+    cluster_sizes : (C,) int
+        Vertices per cluster.
+    """
+
+    k: int
+    l: int
+    n_vertices: int
+    n_edges: int
+    independent: np.ndarray
+    stressed: np.ndarray
+    _vertex_cluster: np.ndarray | None
+    _n_clusters: int
+    _edges: np.ndarray
+
+    @property
+    def n_independent(self) -> int:
+        return int(self.independent.sum())
+
+    @property
+    def n_redundant(self) -> int:
+        return self.n_edges - self.n_independent
+
+    @property
+    def n_stressed(self) -> int:
+        return int(self.stressed.sum())
+
+    @property
+    def n_free_pebbles(self) -> int:
+        return self.k * self.n_vertices - self.n_independent
+
+    @property
+    def n_floppy_modes(self) -> int:
+        return self.n_free_pebbles - self.l
+
+    def _need_clusters(self):
+        if self._vertex_cluster is None:
+            raise NotImplementedError(
+                f"rigid clusters are implemented for the lower range l <= k only; "
+                f"(k, l) = ({self.k}, {self.l}) is in the upper range, where clusters may share "
+                f"a vertex"
+            )
+
+    @property
+    def vertex_cluster(self) -> np.ndarray:
+        self._need_clusters()
+        return self._vertex_cluster
+
+    @property
+    def n_clusters(self) -> int:
+        self._need_clusters()
+        return self._n_clusters
+
+    @property
+    def edge_cluster(self) -> np.ndarray:
+        self._need_clusters()
+        lab = self._vertex_cluster
+        if self.n_edges == 0:
+            return _readonly(np.zeros(0, np.int64))
+        la = lab[self._edges[:, 0]]
+        lb = lab[self._edges[:, 1]]
+        return _readonly(np.where(la == lb, la, -1))
+
+    @property
+    def cluster_sizes(self) -> np.ndarray:
+        self._need_clusters()
+        lab = self._vertex_cluster
+        return _readonly(np.bincount(lab[lab >= 0], minlength=self._n_clusters))
+
+
+def pebble_game(n_vertices: int, edges, k: int = 3, l: int = 2) -> PebbleGameResult:
+    """Play the (k, l) pebble game on a multigraph.
+
+    Parameters
+    ----------
+    n_vertices : int
+    edges : array-like, (E, 2) int
+        Edge list, inserted in the given order. Parallel edges are allowed (a sticking
+        frictional contact is two parallel edges); self-loops are not.
+    k, l : int
+        Pebbles per vertex and trivial motions, ``0 <= l < 2k``.
+
+    Returns
+    -------
+    PebbleGameResult
+    """
+    k, l = check_kl(k, l)
+    if int(n_vertices) != n_vertices or n_vertices < 0:
+        raise ValueError(f"n_vertices must be a non-negative integer, got {n_vertices!r}")
+    n = int(n_vertices)
+    edges = np.asarray(edges)
+    if edges.size == 0:
+        edges = np.zeros((0, 2), np.int64)
+    if edges.ndim != 2 or edges.shape[1] != 2:
+        raise ValueError(f"edges must have shape (E, 2), got {edges.shape}")
+    if not np.issubdtype(edges.dtype, np.integer):
+        if not np.all(np.mod(edges, 1) == 0):
+            raise ValueError("edges must hold integer vertex indices")
+    edges = edges.astype(np.int64)
+    if edges.size and (edges.min() < 0 or edges.max() >= n):
+        bad = int(np.flatnonzero(((edges < 0) | (edges >= n)).any(axis=1))[0])
+        raise ValueError(
+            f"edge {bad} = {edges[bad].tolist()} has a vertex index out of range 0..{n - 1}"
+        )
+    loops = edges[:, 0] == edges[:, 1]
+    if loops.any():
+        bad = int(np.flatnonzero(loops)[0])
+        raise ValueError(f"edge {bad} = {edges[bad].tolist()} is a self-loop")
+    eu = np.ascontiguousarray(edges[:, 0])
+    ev = np.ascontiguousarray(edges[:, 1])
+    active, stressed, peb, tail, head, off, inc = _pebble_core.play(n, eu, ev, k, l)
+    label = None
+    n_clusters = 0
+    if l <= k:
+        label, n_clusters = _pebble_core.rigid_components(
+            n, eu, ev, k, l, active, peb, tail, head, off, inc
+        )
+        label = _readonly(label)
+    return PebbleGameResult(
+        k=k,
+        l=l,
+        n_vertices=n,
+        n_edges=int(eu.size),
+        independent=_readonly(active),
+        stressed=_readonly(stressed),
+        _vertex_cluster=label,
+        _n_clusters=int(n_clusters),
+        _edges=_readonly(edges),
+    )

@@ -1,0 +1,324 @@
+"""numba kernels of the (k, l) pebble game on multigraphs.
+
+State of the game
+-----------------
+``peb[v]``            free pebbles on vertex v (0..k)
+``active[e]``         edge e has been inserted and is covered by a pebble (independent)
+``tail[e], head[e]``  orientation of an active edge: covered by a pebble of ``tail[e]``
+``off, inc``          CSR incidence lists: the edges touching v are ``inc[off[v]:off[v+1]]``
+
+Out-edges of ``w`` are the active incident edges with ``tail == w``. A directed search moves a
+pebble from a vertex ``x`` to the search root by reversing the path root -> ... -> x.
+
+Invariant used throughout (Lee & Streinu 2008): for any vertex set V',
+``peb(V') + span(V') + out(V') = k |V'|``, where ``span`` counts active edges inside V' and
+``out`` active edges leaving it. So a set reachable from {a, b} that holds no free pebble other
+than those on a and b is closed (out = 0) and, when those are l pebbles, spans k|V'| - l
+independent edges: it is tight.
+
+All searches are breadth-first (they find the nearest free pebble, which keeps reversed paths
+short) and use epoch stamps instead of clearing the visit arrays, so a search costs only the
+vertices it reaches.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def build_incidence(n, eu, ev):
+    """CSR incidence lists of an edge list. Returns ``(off (n+1,), inc (2E,))``."""
+    m = eu.size
+    deg = np.zeros(n + 1, np.int64)
+    for e in range(m):
+        deg[eu[e] + 1] += 1
+        deg[ev[e] + 1] += 1
+    off = np.cumsum(deg)
+    fill = off[:-1].copy()
+    inc = np.empty(2 * m, np.int64)
+    for e in range(m):
+        inc[fill[eu[e]]] = e
+        fill[eu[e]] += 1
+        inc[fill[ev[e]]] = e
+        fill[ev[e]] += 1
+    return off, inc
+
+
+@njit(cache=True)
+def _find_pebble(root, a, b, peb, active, tail, head, off, inc, stamp, epoch, parent, queue):
+    """Bring one free pebble to ``root`` from a vertex other than ``a`` and ``b``.
+
+    Breadth-first search along out-edges from ``root``. Returns ``(found, n_visited)``; the
+    visited vertices are ``queue[:n_visited]`` (all stamped with ``epoch``).
+    """
+    stamp[root] = epoch
+    queue[0] = root
+    qh = 0
+    qt = 1
+    while qh < qt:
+        w = queue[qh]
+        qh += 1
+        for p in range(off[w], off[w + 1]):
+            e = inc[p]
+            if not active[e] or tail[e] != w:
+                continue
+            x = head[e]
+            if stamp[x] == epoch:
+                continue
+            stamp[x] = epoch
+            parent[x] = e
+            queue[qt] = x
+            qt += 1
+            if peb[x] > 0 and x != a and x != b:
+                # reverse the path root -> ... -> x: x's pebble covers the last edge, and so
+                # on back to root, which gains one free pebble.
+                peb[x] -= 1
+                y = x
+                while y != root:
+                    f = parent[y]
+                    t = tail[f]
+                    tail[f] = y
+                    head[f] = t
+                    y = t
+                peb[root] += 1
+                return True, qt
+    return False, qt
+
+
+@njit(cache=True)
+def _reach(sources, n_sources, peb, active, tail, head, off, inc, stamp, epoch, queue,
+           stop_at_pebble, a, b):
+    """Vertices reachable along out-edges from ``sources[:n_sources]``.
+
+    Returns ``(n_reached, hit)``: the reached vertices are ``queue[:n_reached]``. With
+    ``stop_at_pebble`` the search stops (``hit`` True) at the first vertex other than ``a``/``b``
+    holding a free pebble.
+    """
+    qt = 0
+    for s in range(n_sources):
+        v = sources[s]
+        if stamp[v] != epoch:
+            stamp[v] = epoch
+            queue[qt] = v
+            qt += 1
+    qh = 0
+    while qh < qt:
+        w = queue[qh]
+        qh += 1
+        for p in range(off[w], off[w + 1]):
+            e = inc[p]
+            if not active[e] or tail[e] != w:
+                continue
+            x = head[e]
+            if stamp[x] == epoch:
+                continue
+            stamp[x] = epoch
+            queue[qt] = x
+            qt += 1
+            if stop_at_pebble and peb[x] > 0 and x != a and x != b:
+                return qt, True
+    return qt, False
+
+
+@njit(cache=True)
+def play(n, eu, ev, k, l):
+    """Insert the edges in order. Returns the final state and the independent/stressed flags.
+
+    Returns ``(independent (E,), stressed (E,), peb (n,), tail (E,), head (E,), off, inc)``.
+    """
+    m = eu.size
+    off, inc = build_incidence(n, eu, ev)
+    peb = np.full(n, k, np.int64)
+    active = np.zeros(m, np.bool_)
+    tail = eu.copy()
+    head = ev.copy()
+    stressed = np.zeros(m, np.bool_)
+    stamp = np.zeros(n, np.int64)
+    parent = np.zeros(n, np.int64)
+    queue = np.empty(n, np.int64)
+    sources = np.empty(2, np.int64)
+    epoch = 0
+    for e in range(m):
+        a = eu[e]
+        b = ev[e]
+        ok = True
+        while peb[a] + peb[b] < l + 1:
+            epoch += 1
+            if peb[a] < k:
+                found, _ = _find_pebble(a, a, b, peb, active, tail, head, off, inc,
+                                        stamp, epoch, parent, queue)
+                if found:
+                    continue
+            epoch += 1
+            if peb[b] < k:
+                found, _ = _find_pebble(b, a, b, peb, active, tail, head, off, inc,
+                                        stamp, epoch, parent, queue)
+                if found:
+                    continue
+            ok = False
+            break
+        if ok:
+            if peb[a] >= peb[b]:
+                tail[e] = a
+                head[e] = b
+                peb[a] -= 1
+            else:
+                tail[e] = b
+                head[e] = a
+                peb[b] -= 1
+            active[e] = True
+            continue
+        # Redundant: the vertices reachable from {a, b} form the smallest tight block that
+        # contains a and b; its independent edges plus e are e's fundamental circuit. The same
+        # circuit is the fundamental circuit for the final basis too, because the block is
+        # already tight and no later edge inside it can be independent.
+        stressed[e] = True
+        epoch += 1
+        sources[0] = a
+        sources[1] = b
+        nr, _ = _reach(sources, 2, peb, active, tail, head, off, inc, stamp, epoch, queue,
+                       False, a, b)
+        for q in range(nr):
+            w = queue[q]
+            for p in range(off[w], off[w + 1]):
+                f = inc[p]
+                if active[f] and tail[f] == w and stamp[head[f]] == epoch:
+                    stressed[f] = True
+    return active, stressed, peb, tail, head, off, inc
+
+
+@njit(cache=True)
+def rigid_components(n, eu, ev, k, l, active, peb, tail, head, off, inc):
+    """Maximal (k, l)-tight components of the independent edges, lower range ``l <= k``.
+
+    For every independent edge (a, b) whose ends are both still unlabelled: collect l pebbles
+    on a and b; the ends lie in a common tight subgraph iff no further free pebble is reachable
+    from them. If so, the component is every vertex that cannot reach a free pebble while the
+    l pebbles on a and b stay locked (SI section II, "rigid cluster decomposition"). Those
+    vertices are the reach of {a, b} plus those of its ancestors whose every directed path stays
+    among pebble-less ancestors.
+
+    Works on copies of ``peb``, ``tail`` and ``head``; returns ``(label (n,), n_clusters)``.
+    """
+    m = eu.size
+    peb = peb.copy()
+    tail = tail.copy()
+    head = head.copy()
+    label = np.full(n, -1, np.int64)
+    stamp = np.zeros(n, np.int64)      # search epochs
+    inset = np.zeros(n, np.int64)      # membership of R (== 2*c+1) and A (== 2*c+2) for test c
+    excluded = np.zeros(n, np.bool_)
+    parent = np.zeros(n, np.int64)
+    queue = np.empty(n, np.int64)
+    anc = np.empty(n, np.int64)
+    sources = np.empty(2, np.int64)
+    epoch = 0
+    n_clusters = 0
+    test = 0
+    for e in range(m):
+        if not active[e]:
+            continue
+        a = eu[e]
+        b = ev[e]
+        if label[a] != -1 or label[b] != -1:
+            # a labelled vertex belongs to a maximal component; if a and b shared a tight
+            # subgraph, b would already carry the same label, so e lies in no new component.
+            continue
+        while peb[a] + peb[b] < l:
+            epoch += 1
+            found, _ = _find_pebble(a, a, b, peb, active, tail, head, off, inc,
+                                    stamp, epoch, parent, queue)
+            if found:
+                continue
+            epoch += 1
+            found, _ = _find_pebble(b, a, b, peb, active, tail, head, off, inc,
+                                    stamp, epoch, parent, queue)
+            if not found:
+                raise RuntimeError("pebble game invariant broken: cannot gather l pebbles")
+        if peb[a] + peb[b] > l:
+            continue  # a tight set holding a and b carries exactly l free pebbles
+        epoch += 1
+        sources[0] = a
+        sources[1] = b
+        nr, hit = _reach(sources, 2, peb, active, tail, head, off, inc, stamp, epoch, queue,
+                         True, a, b)
+        if hit:
+            continue
+        test += 1
+        r_mark = 2 * test + 1
+        a_mark = 2 * test + 2
+        for q in range(nr):
+            inset[queue[q]] = r_mark
+        # ancestors of R through pebble-less, unlabelled vertices (reverse breadth-first search)
+        na = 0
+        qh = 0
+        # seed with in-neighbours of R
+        for q in range(nr):
+            x = queue[q]
+            for p in range(off[x], off[x + 1]):
+                f = inc[p]
+                if not active[f] or head[f] != x:
+                    continue
+                w = tail[f]
+                if inset[w] == r_mark or inset[w] == a_mark:
+                    continue
+                if peb[w] > 0 or label[w] != -1:
+                    continue
+                inset[w] = a_mark
+                excluded[w] = False
+                anc[na] = w
+                na += 1
+        while qh < na:
+            x = anc[qh]
+            qh += 1
+            for p in range(off[x], off[x + 1]):
+                f = inc[p]
+                if not active[f] or head[f] != x:
+                    continue
+                w = tail[f]
+                if inset[w] == r_mark or inset[w] == a_mark:
+                    continue
+                if peb[w] > 0 or label[w] != -1:
+                    continue
+                inset[w] = a_mark
+                excluded[w] = False
+                anc[na] = w
+                na += 1
+        # exclusion fixpoint: an ancestor with an out-edge leaving R u A can reach a free
+        # pebble (every pebble-less closed set would violate sparsity), and so can every
+        # ancestor that points to an excluded one.
+        stack_top = 0
+        for q in range(na):
+            w = anc[q]
+            for p in range(off[w], off[w + 1]):
+                f = inc[p]
+                if active[f] and tail[f] == w:
+                    y = head[f]
+                    if inset[y] != r_mark and inset[y] != a_mark:
+                        excluded[w] = True
+                        break
+            if excluded[w]:
+                queue[nr + stack_top] = w  # reuse the tail of queue as a stack
+                stack_top += 1
+        while stack_top > 0:
+            stack_top -= 1
+            x = queue[nr + stack_top]
+            for p in range(off[x], off[x + 1]):
+                f = inc[p]
+                if not active[f] or head[f] != x:
+                    continue
+                w = tail[f]
+                if inset[w] == a_mark and not excluded[w]:
+                    excluded[w] = True
+                    queue[nr + stack_top] = w
+                    stack_top += 1
+        c = n_clusters
+        n_clusters += 1
+        for q in range(nr):
+            label[queue[q]] = c
+        for q in range(na):
+            if not excluded[anc[q]]:
+                label[anc[q]] = c
+    return label, n_clusters
