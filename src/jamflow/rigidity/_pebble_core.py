@@ -123,6 +123,18 @@ def _reach(sources, n_sources, peb, active, tail, head, off, inc, stamp, epoch, 
 
 
 @njit(cache=True)
+def _find_root(parent, v):
+    root = v
+    while parent[root] != root:
+        root = parent[root]
+    while parent[v] != root:  # path compression
+        nxt = parent[v]
+        parent[v] = root
+        v = nxt
+    return root
+
+
+@njit(cache=True)
 def play(n, eu, ev, k, l):
     """Insert the edges in order. Returns the final state and the independent/stressed flags.
 
@@ -139,10 +151,21 @@ def play(n, eu, ev, k, l):
     parent = np.zeros(n, np.int64)
     queue = np.empty(n, np.int64)
     sources = np.empty(2, np.int64)
+    # Stressed regions, as a union-find over vertices. Each region is a union of intersecting
+    # failed-search blocks. In the lower range (l <= k) two tight sets that share a vertex
+    # share a tight intersection, their union is tight and no independent edge runs between
+    # their two differences (count both sides with k|V| - l). So a region is tight and all of
+    # its independent edges are stressed: an edge with both ends in one region is redundant
+    # and adds no new stressed edge, and needs no search at all.
+    use_regions = l <= k
+    region = np.arange(n)
     epoch = 0
     for e in range(m):
         a = eu[e]
         b = ev[e]
+        if use_regions and _find_root(region, a) == _find_root(region, b):
+            stressed[e] = True
+            continue
         ok = True
         while peb[a] + peb[b] < l + 1:
             epoch += 1
@@ -186,6 +209,12 @@ def play(n, eu, ev, k, l):
                 f = inc[p]
                 if active[f] and tail[f] == w and stamp[head[f]] == epoch:
                     stressed[f] = True
+        if use_regions:
+            ra = _find_root(region, a)
+            for q in range(nr):
+                rw = _find_root(region, queue[q])
+                if rw != ra:
+                    region[rw] = ra
     return active, stressed, peb, tail, head, off, inc
 
 

@@ -1,0 +1,307 @@
+"""The per-frame rigidity analysis: one contact network in, one table row out.
+
+For one frame (SI sections II-VI):
+
+1. choose the contacts that count (all geometric ones, or only force-bearing ones);
+2. remove rattlers recursively (:mod:`jamflow.rattlers`);
+3. find mobilized contacts among the rest (:mod:`jamflow.mobilization`);
+4. count Z, Z_NR, n_m and Z_mu = Z_NR - n_m;
+5. build the graph of non-rattlers -- a sticking contact is a double edge, a mobilized one a
+   single edge; frictionless (mu = 0) contacts are single edges -- and play the (k, l) pebble
+   game, (3, 2) frictional or (2, 2) frictionless by default (:mod:`jamflow.rigidity`);
+6. rigid clusters, redundant and stressed bonds, floppy modes;
+7. percolation of the largest cluster by winding numbers and P_inf (:mod:`jamflow.percolation`);
+8. stress tensor and force statistics.
+
+:class:`FrameAnalysis` runs this over many frames in the prepare / single_frame / conclude
+pattern of MDAnalysis' ``AnalysisBase`` and collects the rows into a pandas DataFrame.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from jamflow.mobilization import default_epsilon, mobilized_contacts
+from jamflow.network import FINITE_FORCE, ContactNetwork
+from jamflow.percolation import cluster_percolation
+from jamflow.rattlers import find_rattlers
+from jamflow.rigidity import PebbleGameResult, check_kl, pebble_game
+from jamflow.stress import pressure, stress_tensor
+
+
+@dataclass(frozen=True)
+class AnalysisParams:
+    """Settings of the per-frame analysis.
+
+    Attributes
+    ----------
+    mu : float
+        Friction coefficient of the contacts (0 = frictionless).
+    epsilon : float or None
+        Mobilization threshold: mobilized when ``|f_t|/|f_n| > mu - epsilon``. ``None`` takes the
+        SI's value for ``mu`` (1e-12 for mu = 1, 1e-8 for mu = 0.1).
+    weak_as_sliding : bool
+        Also count contacts with ``|f_n| < weak_threshold`` as sliding (SI section V.B).
+    weak_threshold : float
+    contacts : {"geometric", "force"}
+        Which contacts count for rattlers, Z and the graph: every touching pair, or only those
+        with ``|f| >= finite_force``.
+    finite_force : float
+        Threshold of a finite (force-bearing) contact, 1e-7 in the SI.
+    k, l : int or None
+        Pebble game; ``None`` picks (3, 2) with friction and (2, 2) without.
+    """
+
+    mu: float
+    epsilon: float | None = None
+    weak_as_sliding: bool = False
+    weak_threshold: float = FINITE_FORCE
+    contacts: str = "geometric"
+    finite_force: float = FINITE_FORCE
+    k: int | None = None
+    l: int | None = None
+
+    def __post_init__(self):
+        if not (self.mu >= 0 and math.isfinite(self.mu)):
+            raise ValueError(f"mu must be a finite number >= 0, got {self.mu}")
+        if self.epsilon is not None and not self.epsilon >= 0:
+            raise ValueError(f"epsilon must be >= 0, got {self.epsilon}")
+        if self.contacts not in ("geometric", "force"):
+            raise ValueError(f"contacts must be 'geometric' or 'force', got {self.contacts!r}")
+        if (self.k is None) != (self.l is None):
+            raise ValueError("give both k and l, or neither")
+        if self.k is not None:
+            check_kl(self.k, self.l)
+            if self.l > self.k:
+                raise ValueError(
+                    f"(k, l) = ({self.k}, {self.l}): rigid clusters need the lower range l <= k"
+                )
+
+    @property
+    def frictional(self) -> bool:
+        return self.mu > 0
+
+    @property
+    def kl(self) -> tuple[int, int]:
+        if self.k is not None:
+            return int(self.k), int(self.l)
+        return (3, 2) if self.frictional else (2, 2)
+
+    @property
+    def resolved_epsilon(self) -> float:
+        return default_epsilon(self.mu) if self.epsilon is None else float(self.epsilon)
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d["epsilon"] = self.resolved_epsilon
+        d["k"], d["l"] = self.kl
+        return d
+
+
+@dataclass(frozen=True, eq=False)
+class FrameResult:
+    """Everything the analysis found in one frame. Arrays are read-only.
+
+    Attributes
+    ----------
+    row : dict
+        The per-frame numbers (see :data:`ROW_COLUMNS`).
+    rattler : (N,) bool
+    counted : (C,) bool
+        Contacts that count (geometric or force-bearing).
+    kept : (C,) bool
+        Counted contacts between non-rattlers: the edges of the graph.
+    mobilized : (C,) bool
+        Mobilized among the kept contacts (False elsewhere).
+    vertex_cluster : (N,) int
+        Rigid-cluster label of each particle; -1 for rattlers and particles in no cluster.
+    largest_cluster : int
+        Label of the largest cluster, or -1.
+    percolating : bool
+        The largest cluster spans the box in both directions.
+    game : PebbleGameResult
+        The pebble game on the non-rattler graph (vertices renumbered 0..N_NR-1).
+    """
+
+    row: dict
+    rattler: np.ndarray
+    counted: np.ndarray
+    kept: np.ndarray
+    mobilized: np.ndarray
+    vertex_cluster: np.ndarray
+    largest_cluster: int
+    percolating: bool
+    game: PebbleGameResult = field(repr=False)
+
+
+ROW_COLUMNS = (
+    "n_particles n_contacts n_rattlers n_nonrattlers Z Z_NR n_m Z_mu "
+    "k l n_bonds n_independent n_redundant n_stressed redundant_fraction n_floppy "
+    "floppy_per_particle n_clusters largest_cluster_size largest_cluster_fraction "
+    "largest_cluster_fraction_nr spans_x spans_y percolating P_inf P_inf_nr "
+    "sxx sxy syx syy pressure mean_contact_force mean_total_force finite_force_fraction"
+).split()
+
+
+def _ro(a):
+    a = np.ascontiguousarray(a)
+    a.setflags(write=False)
+    return a
+
+
+def analyze_frame(network: ContactNetwork, params: AnalysisParams) -> FrameResult:
+    """Run the rigidity analysis of one frame. See the module docstring for the steps."""
+    n = network.n_particles
+    counted = network.contact_mask(params.contacts)
+    rattler, kept = find_rattlers(network, params.mu, counted)
+    nonrattler = ~rattler
+    n_nr = int(nonrattler.sum())
+    n_counted = int(counted.sum())
+    n_kept = int(kept.sum())
+
+    mobilized = np.zeros(network.n_contacts, dtype=bool)
+    if params.frictional:
+        mobilized = kept & mobilized_contacts(
+            network, params.mu, params.resolved_epsilon, params.weak_as_sliding,
+            params.weak_threshold,
+        )
+    n_mob = int(mobilized.sum())
+
+    z_all = 2.0 * n_counted / n if n else 0.0
+    z_nr = 2.0 * n_kept / n_nr if n_nr else 0.0
+    n_m = n_mob / n_nr if n_nr else 0.0
+
+    # graph of non-rattlers; vertices renumbered so floppy modes count only non-rattlers
+    new_index = np.full(n, -1, dtype=np.int64)
+    new_index[nonrattler] = np.arange(n_nr)
+    kept_idx = np.flatnonzero(kept)
+    gi = new_index[network.i[kept_idx]]
+    gj = new_index[network.j[kept_idx]]
+    pairs = np.stack([gi, gj], axis=1)
+    if params.frictional:
+        # sticking contact: two constraints (normal and tangential) -> a double edge
+        multiplicity = np.where(mobilized[kept_idx], 1, 2)
+        edges = np.repeat(pairs, multiplicity, axis=0)
+    else:
+        edges = pairs
+    k, l = params.kl
+    game = pebble_game(n_nr, edges, k, l)
+
+    labels_nr = np.asarray(game.vertex_cluster)
+    vertex_cluster = np.full(n, -1, dtype=np.int64)
+    vertex_cluster[nonrattler] = labels_nr
+    sizes = np.asarray(game.cluster_sizes)
+    largest = int(np.argmax(sizes)) if sizes.size else -1
+    largest_size = int(sizes[largest]) if sizes.size else 0
+
+    spans_x = spans_y = percolating = False
+    if largest >= 0:
+        perc = cluster_percolation(
+            n_nr, gi, gj, network.shift[kept_idx], labels_nr, game.n_clusters
+        )
+        spans_x = bool(perc.spans_x[largest])
+        spans_y = bool(perc.spans_y[largest])
+        percolating = bool(perc.spans_both[largest])
+
+    sigma = stress_tensor(network)
+    fmag = network.force_magnitude
+    kept_f = fmag[kept]
+    net = np.linalg.norm(network.net_contact_force(), axis=1)[nonrattler]
+    n_bonds = game.n_edges
+    n_floppy = game.n_floppy_modes if n_nr else 0
+    row = dict(
+        n_particles=n,
+        n_contacts=n_counted,
+        n_rattlers=n - n_nr,
+        n_nonrattlers=n_nr,
+        Z=z_all,
+        Z_NR=z_nr,
+        n_m=n_m,
+        Z_mu=z_nr - n_m,
+        k=k,
+        l=l,
+        n_bonds=n_bonds,
+        n_independent=game.n_independent,
+        n_redundant=game.n_redundant,
+        n_stressed=game.n_stressed,
+        redundant_fraction=game.n_redundant / n_bonds if n_bonds else 0.0,
+        n_floppy=n_floppy,
+        floppy_per_particle=n_floppy / n_nr if n_nr else 0.0,
+        n_clusters=game.n_clusters,
+        largest_cluster_size=largest_size,
+        largest_cluster_fraction=largest_size / n if n else 0.0,
+        largest_cluster_fraction_nr=largest_size / n_nr if n_nr else 0.0,
+        spans_x=spans_x,
+        spans_y=spans_y,
+        percolating=percolating,
+        P_inf=largest_size / n if percolating else 0.0,
+        P_inf_nr=largest_size / n_nr if percolating else 0.0,
+        sxx=float(sigma[0, 0]),
+        sxy=float(sigma[0, 1]),
+        syx=float(sigma[1, 0]),
+        syy=float(sigma[1, 1]),
+        pressure=pressure(sigma),
+        mean_contact_force=float(kept_f.mean()) if kept_f.size else 0.0,
+        mean_total_force=float(net.mean()) if net.size else 0.0,
+        finite_force_fraction=(
+            float((fmag >= params.finite_force).mean()) if fmag.size else 0.0
+        ),
+    )
+    return FrameResult(
+        row=row,
+        rattler=_ro(rattler),
+        counted=_ro(counted),
+        kept=_ro(kept),
+        mobilized=_ro(mobilized),
+        vertex_cluster=_ro(vertex_cluster),
+        largest_cluster=largest,
+        percolating=percolating,
+        game=game,
+    )
+
+
+class FrameAnalysis:
+    """Analyse a sequence of frames, one table row each (MDAnalysis ``AnalysisBase`` pattern).
+
+    >>> ana = FrameAnalysis(AnalysisParams(mu=1.0))          # doctest: +SKIP
+    >>> table = ana.run((meta, network) for meta, network in frames)   # doctest: +SKIP
+
+    ``run`` takes an iterable of ``(meta, network)`` pairs; ``meta`` is a dict of frame
+    identifiers (strain, frame index, convergence flags...) copied into the row ahead of the
+    analysis numbers. Subclasses may extend :meth:`single_frame` to add columns.
+    """
+
+    def __init__(self, params: AnalysisParams, progress: bool = False, total: int | None = None):
+        self.params = params
+        self.progress = progress
+        self.total = total
+
+    def prepare(self):
+        self.rows: list[dict] = []
+
+    def single_frame(self, meta: dict, network: ContactNetwork) -> dict:
+        result = analyze_frame(network, self.params)
+        row = dict(meta)
+        row.update(result.row)
+        return row
+
+    def conclude(self):
+        import pandas as pd
+
+        self.results = pd.DataFrame(self.rows)
+
+    def run(self, frames: Iterable[tuple[dict, ContactNetwork]]):
+        self.prepare()
+        iterator = frames
+        if self.progress:
+            from tqdm import tqdm
+
+            iterator = tqdm(frames, total=self.total, unit="frame", desc="analyse")
+        for meta, network in iterator:
+            self.rows.append(self.single_frame(meta, network))
+        self.conclude()
+        return self.results

@@ -1,0 +1,166 @@
+"""Recursive rattler removal (SI section III).
+
+A particle is a rattler when it cannot be in force balance with finite contact forces:
+
+- with friction (mu > 0): fewer than two contacts, or exactly two contacts at an angle
+  ``theta`` with ``mu < tan(pi/2 - theta/2)``, i.e. ``theta < theta_min = pi - 2 atan(mu)``
+  (two forces inside their Coulomb cones can only cancel if the contacts are nearly opposite,
+  SI Fig. 1a);
+- without friction (mu = 0): fewer than three contacts (d + 1 in 2D).
+
+Removing a rattler removes its contacts, which can turn neighbours into rattlers, so the test
+is repeated until nothing changes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from jamflow.network import ContactNetwork
+
+
+def min_contact_angle(mu: float) -> float:
+    """theta_min(mu) = pi - 2 atan(mu): the smallest angle between two contacts that can balance."""
+    if mu < 0:
+        raise ValueError(f"friction coefficient mu must be >= 0, got {mu}")
+    return float(np.pi - 2.0 * np.arctan(mu))
+
+
+@njit(cache=True)
+def _remove_rattlers(n, ci, cj, bx, by, counted, min_contacts, theta_min, check_angle):
+    m = ci.size
+    deg = np.zeros(n, np.int64)
+    off = np.zeros(n + 1, np.int64)
+    for c in range(m):
+        if counted[c]:
+            off[ci[c] + 1] += 1
+            off[cj[c] + 1] += 1
+    for v in range(n):
+        off[v + 1] += off[v]
+    fill = off[:-1].copy()
+    inc = np.empty(off[n], np.int64)
+    for c in range(m):
+        if counted[c]:
+            inc[fill[ci[c]]] = c
+            fill[ci[c]] += 1
+            inc[fill[cj[c]]] = c
+            fill[cj[c]] += 1
+            deg[ci[c]] += 1
+            deg[cj[c]] += 1
+    alive = counted.copy()
+    rattler = np.zeros(n, np.bool_)
+    queue = np.empty(n + 2 * m + 1, np.int64)
+    qt = 0
+    for v in range(n):
+        queue[qt] = v
+        qt += 1
+    qh = 0
+    while qh < qt:
+        v = queue[qh]
+        qh += 1
+        if rattler[v]:
+            continue
+        remove = deg[v] < min_contacts
+        if not remove and check_angle and deg[v] == 2:
+            # the two remaining contact directions, seen from v
+            ux = 0.0
+            uy = 0.0
+            wx = 0.0
+            wy = 0.0
+            found = 0
+            for p in range(off[v], off[v + 1]):
+                c = inc[p]
+                if not alive[c]:
+                    continue
+                sgn = 1.0 if ci[c] == v else -1.0
+                if found == 0:
+                    ux = sgn * bx[c]
+                    uy = sgn * by[c]
+                else:
+                    wx = sgn * bx[c]
+                    wy = sgn * by[c]
+                found += 1
+            cosang = (ux * wx + uy * wy) / np.sqrt((ux * ux + uy * uy) * (wx * wx + wy * wy))
+            cosang = min(1.0, max(-1.0, cosang))
+            remove = np.arccos(cosang) < theta_min
+        if not remove:
+            continue
+        rattler[v] = True
+        for p in range(off[v], off[v + 1]):
+            c = inc[p]
+            if not alive[c]:
+                continue
+            alive[c] = False
+            other = cj[c] if ci[c] == v else ci[c]
+            deg[other] -= 1
+            deg[v] -= 1
+            if not rattler[other]:
+                queue[qt] = other
+                qt += 1
+    return rattler, alive
+
+
+def find_rattlers(network: ContactNetwork, mu: float, counted: np.ndarray | None = None):
+    """Remove rattlers recursively.
+
+    Parameters
+    ----------
+    network : ContactNetwork
+    mu : float
+        Friction coefficient; ``mu = 0`` uses the frictionless rule (fewer than 3 contacts).
+    counted : (C,) bool, optional
+        Which contacts count (see :meth:`ContactNetwork.contact_mask`); default all.
+
+    Returns
+    -------
+    rattler : (N,) bool
+    kept : (C,) bool
+        Counted contacts between two non-rattlers.
+    """
+    if mu < 0:
+        raise ValueError(f"friction coefficient mu must be >= 0, got {mu}")
+    if counted is None:
+        counted = np.ones(network.n_contacts, dtype=bool)
+    counted = np.asarray(counted, dtype=bool)
+    frictionless = mu == 0
+    rattler, kept = _remove_rattlers(
+        network.n_particles,
+        np.ascontiguousarray(network.i),
+        np.ascontiguousarray(network.j),
+        np.ascontiguousarray(network.branch[:, 0]),
+        np.ascontiguousarray(network.branch[:, 1]),
+        counted,
+        3 if frictionless else 2,
+        0.0 if frictionless else min_contact_angle(mu),
+        not frictionless,
+    )
+    return rattler, kept
+
+
+def two_contact_angles(network: ContactNetwork, counted: np.ndarray | None = None):
+    """Particles with exactly two counted contacts: their contact angle and normal forces.
+
+    Returns ``(particle (P,), theta (P,), fn (P, 2))`` -- the data of SI Fig. 1b.
+    """
+    if counted is None:
+        counted = np.ones(network.n_contacts, dtype=bool)
+    idx = np.flatnonzero(counted)
+    ends = np.concatenate([network.i[idx], network.j[idx]])
+    deg = np.bincount(ends, minlength=network.n_particles)
+    two = np.flatnonzero(deg == 2)
+    if two.size == 0:
+        return two, np.zeros(0), np.zeros((0, 2))
+    contact_of = np.concatenate([idx, idx])
+    sign = np.concatenate([np.ones(idx.size), -np.ones(idx.size)])
+    order = np.argsort(ends, kind="stable")
+    ends_sorted = ends[order]
+    start = np.searchsorted(ends_sorted, two)
+    first = order[start]
+    second = order[start + 1]
+    u = network.branch[contact_of[first]] * sign[first, None]
+    w = network.branch[contact_of[second]] * sign[second, None]
+    cosang = np.sum(u * w, axis=1) / (np.linalg.norm(u, axis=1) * np.linalg.norm(w, axis=1))
+    theta = np.arccos(np.clip(cosang, -1.0, 1.0))
+    fn = np.stack([network.fn[contact_of[first]], network.fn[contact_of[second]]], axis=1)
+    return two, theta, fn

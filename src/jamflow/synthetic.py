@@ -1,0 +1,96 @@
+"""Synthetic contact networks with known answers, for tests, benchmarks and examples.
+
+The triangular lattice of unit disks is the classic test bed of rigidity percolation: intact it
+is over-constrained (Z = 6), and removing bonds at random drives it through the rigidity
+transition. Positions sit in a sheared periodic box so the image-shift machinery is exercised.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from jamflow.network import Box, ContactNetwork
+
+
+def triangular_lattice(nx: int, ny: int, spacing: float = 1.0, tilt_sites: int = 0):
+    """Positions (nx*ny, 2) of a perfect triangular lattice in a periodic box, and the box.
+
+    ``ny`` must be even for the lattice to close. The box is ``a = (nx d, 0)``,
+    ``b = (m d, ny d sqrt(3)/2)``: a tilt of ``m = tilt_sites`` lattice spacings maps the lattice
+    onto itself, so the same lattice sits in a sheared box (``|m| <= nx/2``, as LAMMPS keeps it).
+    """
+    if ny % 2:
+        raise ValueError(f"ny must be even for a periodic triangular lattice, got {ny}")
+    if abs(tilt_sites) > nx / 2:
+        raise ValueError(f"|tilt_sites| must be <= nx/2 = {nx / 2}, got {tilt_sites}")
+    h = spacing * np.sqrt(3) / 2
+    box = Box(nx * spacing, ny * h, tilt_sites * spacing)
+    jj, ii = np.meshgrid(np.arange(ny), np.arange(nx), indexing="ij")
+    x = (ii + 0.5 * (jj % 2)) * spacing
+    y = jj * h
+    pos = np.stack([x.ravel() % box.Lx, y.ravel()], axis=1)
+    return pos, box
+
+
+def lattice_contacts(positions, box: Box, distance: float, tol: float = 1e-6):
+    """All pairs i < j whose minimum-image distance is ``distance`` (brute force, O(N^2))."""
+    n = len(positions)
+    ii, jj = np.triu_indices(n, 1)
+    delta = positions[jj] - positions[ii]
+    shift = box.minimum_image_shift(delta)
+    d = np.linalg.norm(delta + box.shift_vectors(shift), axis=1)
+    sel = np.abs(d - distance) < tol
+    return ii[sel], jj[sel]
+
+
+def lattice_network(
+    nx: int,
+    ny: int,
+    keep: float = 1.0,
+    overlap: float = 1e-3,
+    tangential_ratio: float = 0.0,
+    tilt_sites: int = 0,
+    rng=None,
+    shuffle: bool = True,
+) -> ContactNetwork:
+    """A bond-diluted triangular lattice of disks as a :class:`ContactNetwork`.
+
+    Every bond is a contact with overlap ``overlap`` (radii ``(1 + overlap)/2``), normal force
+    ``k_n overlap`` with ``k_n = 1`` and tangential force ``tangential_ratio * fn`` along the
+    tangent. ``keep`` is the fraction of bonds kept.
+    """
+    rng = np.random.default_rng(rng)
+    pos, box = triangular_lattice(nx, ny, tilt_sites=tilt_sites)
+    ci, cj = _neighbour_bonds(nx, ny, tilt_sites)
+    sel = rng.random(ci.size) < keep
+    ci, cj = ci[sel], cj[sel]
+    if shuffle:
+        perm = rng.permutation(ci.size)
+        ci, cj = ci[perm], cj[perm]
+    radius = 0.5 * (1.0 + overlap)
+    fn = np.full(ci.size, overlap)
+    return ContactNetwork.from_arrays(
+        pos, radius, box, ci, cj, fn=fn, ft=tangential_ratio * fn,
+        masses=np.pi * radius**2, velocities=np.zeros_like(pos),
+    )
+
+
+def _neighbour_bonds(nx: int, ny: int, tilt_sites: int = 0):
+    """Bonds of the periodic triangular lattice by index arithmetic, O(N).
+
+    Site (i, j) sits at x = i + (j % 2)/2; its upper neighbours are (i, j+1) and (i -/+ 1, j+1)
+    for even/odd j. Crossing the top edge goes through b, which moves x by ``tilt_sites``.
+    """
+    i = np.tile(np.arange(nx), ny)
+    j = np.repeat(np.arange(ny), nx)
+    site = j * nx + i
+    wrap = np.where(j == ny - 1, tilt_sites, 0)
+    up_row = (j + 1) % ny
+    side = np.where(j % 2 == 0, -1, 1)
+    ci = np.concatenate([site, site, site])
+    cj = np.concatenate([
+        j * nx + (i + 1) % nx,
+        up_row * nx + (i - wrap) % nx,
+        up_row * nx + (i + side - wrap) % nx,
+    ])
+    return ci, cj
