@@ -27,11 +27,11 @@ def frictional_edges(net, rng, mobilized_fraction=0.1):
     return np.repeat(pairs, mult, axis=0)
 
 
-def best_of(fn, repeat):
+def best_of(fn, repeat, *args):
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        out = fn()
+        out = fn(*args)
         times.append(time.perf_counter() - t0)
     return min(times), out
 
@@ -59,10 +59,9 @@ def main(argv=None):
             rng = np.random.default_rng(n_target)
             net = lattice_network(side, side, keep=keep, rng=rng)
             edges = frictional_edges(net, rng)
-            t_game, res = best_of(lambda: pebble_game(net.n_particles, edges, 3, 2), args.repeat)
+            t_game, res = best_of(pebble_game, args.repeat, net.n_particles, edges, 3, 2)
             largest = int(res.cluster_sizes.max()) if res.n_clusters else 0
-            t_frame, fr = best_of(lambda: analyze_frame(net, AnalysisParams(mu=1.0)),
-                                  args.repeat)
+            t_frame, fr = best_of(analyze_frame, args.repeat, net, AnalysisParams(mu=1.0))
             timings[regime].append((net.n_particles, t_game))
             print(f"{net.n_particles:>7} {regime:>6} {len(edges):>8} "
                   f"{str(fr.percolating):>8} {largest / net.n_particles:>8.3f} "

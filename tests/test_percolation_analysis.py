@@ -1,0 +1,148 @@
+"""Winding percolation and the per-frame analysis on lattices with known answers."""
+
+import numpy as np
+import pytest
+
+from jamflow.analysis import ROW_COLUMNS, AnalysisParams, FrameAnalysis, analyze_frame
+from jamflow.network import ContactNetwork
+from jamflow.percolation import cluster_percolation
+from jamflow.synthetic import lattice_network, triangular_lattice
+
+
+def rows_and_cols(nx, ny):
+    return np.tile(np.arange(nx), ny), np.repeat(np.arange(ny), nx)
+
+
+@pytest.mark.parametrize("tilt", [0, 2, -3])
+def test_windings_of_hand_built_clusters(tilt):
+    nx, ny = 12, 12
+    net = lattice_network(nx, ny, tilt_sites=tilt, shuffle=False)
+    col, row = rows_and_cols(nx, ny)
+    n = net.n_particles
+    cases = {
+        "whole": (np.zeros(n, int), (True, True, True)),
+        "row strip": (np.where(row < 3, 0, -1), (True, False, False)),
+        "patch": (np.where((row < 4) & (col < 4), 0, -1), (False, False, False)),
+    }
+    if tilt == 0:
+        cases["column strip"] = (np.where(col < 3, 0, -1), (False, True, False))
+    for name, (label, expected) in cases.items():
+        perc = cluster_percolation(n, net.i, net.j, net.shift, label, 1)
+        got = (bool(perc.spans_x[0]), bool(perc.spans_y[0]), bool(perc.spans_both[0]))
+        assert got == expected, name
+
+
+def test_diagonal_winding_is_rank_one():
+    # a ring of 6 disks that closes through the image (+1, +1): infinite along a diagonal only
+    box = (6.0, 6.0, 0.0)
+    pos = np.array([[q + 0.5, q + 0.5] for q in range(6)], float)
+    i = np.arange(6)
+    j = (i + 1) % 6
+    net = ContactNetwork.from_arrays(pos, 0.72, box, i, j, fn=np.ones(6), ft=np.zeros(6))
+    assert net.shift[-1].tolist() == [1, 1]
+    perc = cluster_percolation(6, net.i, net.j, net.shift, np.zeros(6, int), 1)
+    assert perc.spans_x[0] and perc.spans_y[0] and not perc.spans_both[0]
+
+
+def test_intact_frictional_lattice_counts():
+    nx = ny = 10
+    n = nx * ny
+    net = lattice_network(nx, ny, tilt_sites=3, rng=1)
+    res = analyze_frame(net, AnalysisParams(mu=1.0))
+    r = res.row
+    assert set(ROW_COLUMNS) <= set(r)
+    assert r["Z"] == pytest.approx(6.0) and r["Z_NR"] == pytest.approx(6.0)
+    assert r["n_rattlers"] == 0 and r["n_m"] == 0.0 and r["Z_mu"] == pytest.approx(6.0)
+    # every contact sticks: 2 bonds each; (3, 2) keeps 3N - 2 of them independent
+    assert r["n_bonds"] == 6 * n
+    assert r["n_independent"] == 3 * n - 2
+    assert r["n_redundant"] == 3 * n + 2
+    assert r["n_floppy"] == 0
+    assert r["percolating"] and r["P_inf"] == 1.0 and r["n_clusters"] == 1
+    # isotropic compression: sigma = P * identity with P = z fn d / (2 * 2 A/N) ... by hand
+    area = net.box.area
+    p_expected = 3 * n * (1e-3 * 1.0) / (2 * area)  # 3N contacts, fn d, trace/2
+    assert r["pressure"] == pytest.approx(p_expected)
+    assert r["sxy"] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_fully_mobilized_lattice_is_isostatic_by_counting():
+    nx = ny = 10
+    n = nx * ny
+    # every contact at the Coulomb limit: single edges, n_m = 3, Z_mu = 6 - 3 = 3 (isostatic)
+    net = lattice_network(nx, ny, tangential_ratio=1.0, rng=2)
+    r = analyze_frame(net, AnalysisParams(mu=1.0)).row
+    assert r["n_m"] == pytest.approx(3.0) and r["Z_mu"] == pytest.approx(3.0)
+    assert r["n_bonds"] == 3 * n
+    # 3N bonds on 3N degrees of freedom less l = 2: two redundant, no floppy mode
+    assert r["n_redundant"] == 2 and r["n_floppy"] == 0
+
+
+def test_frictionless_game_on_lattice():
+    net = lattice_network(8, 8, rng=3)
+    r = analyze_frame(net, AnalysisParams(mu=0.0)).row
+    assert (r["k"], r["l"]) == (2, 2)
+    assert r["n_bonds"] == 3 * 64 and r["n_independent"] == 2 * 64 - 2
+    assert r["Z_mu"] == r["Z_NR"] == pytest.approx(6.0)
+
+
+@pytest.mark.parametrize("keep", [0.45, 0.6, 0.75])
+def test_diluted_lattice_invariants(keep):
+    net = lattice_network(16, 16, keep=keep, tangential_ratio=0.0, tilt_sites=4, rng=7)
+    res = analyze_frame(net, AnalysisParams(mu=1.0))
+    r = res.row
+    n_nr = r["n_nonrattlers"]
+    # Maxwell counting on the non-rattler graph: floppy - redundant = k N_NR - l - bonds
+    assert r["n_floppy"] - r["n_redundant"] == 3 * n_nr - 2 - r["n_bonds"]
+    # rattlers: none of the kept particles has fewer than 2 kept contacts
+    deg = np.bincount(np.concatenate([net.i[res.kept], net.j[res.kept]]),
+                      minlength=net.n_particles)
+    assert np.all(deg[~res.rattler] >= 2)
+    assert np.all(deg[res.rattler] == 0)
+    # labels are consistent with the game on the non-rattler graph
+    assert np.all(res.vertex_cluster[res.rattler] == -1)
+    assert r["largest_cluster_size"] == (np.bincount(res.vertex_cluster[res.vertex_cluster >= 0]
+                                                     ).max() if r["n_clusters"] else 0)
+    if r["percolating"]:
+        assert r["P_inf"] == pytest.approx(r["largest_cluster_size"] / net.n_particles)
+    else:
+        assert r["P_inf"] == 0.0
+
+
+def test_shuffled_contacts_give_the_same_row():
+    net = lattice_network(14, 14, keep=0.62, tangential_ratio=0.0, rng=11)
+    ref = analyze_frame(net, AnalysisParams(mu=1.0)).row
+    perm = np.random.default_rng(0).permutation(net.n_contacts)
+    sh = ContactNetwork.from_arrays(net.positions, net.radii, net.box, net.i[perm], net.j[perm],
+                                    fn=net.fn[perm], ft=net.ft[perm], shift=net.shift[perm])
+    got = analyze_frame(sh, AnalysisParams(mu=1.0)).row
+    for key in ref:
+        assert got[key] == pytest.approx(ref[key]), key
+
+
+def test_frame_analysis_loop_collects_rows():
+    frames = [({"frame": q, "strain": 0.01 * q}, lattice_network(8, 8, keep=0.5 + 0.1 * q,
+                                                                  rng=q)) for q in range(4)]
+    table = FrameAnalysis(AnalysisParams(mu=1.0)).run(frames)
+    assert list(table["frame"]) == [0, 1, 2, 3]
+    assert set(ROW_COLUMNS) <= set(table.columns)
+    for q, (meta, net) in enumerate(frames):
+        one = analyze_frame(net, AnalysisParams(mu=1.0)).row
+        assert table.loc[q, "Z_mu"] == pytest.approx(one["Z_mu"])
+        assert table.loc[q, "strain"] == pytest.approx(meta["strain"])
+
+
+def test_lattice_positions_are_valid():
+    pos, box = triangular_lattice(6, 6, tilt_sites=2)
+    assert np.all((pos[:, 0] >= 0) & (pos[:, 0] < box.Lx))
+
+
+def test_params_validation():
+    with pytest.raises(ValueError, match="mu"):
+        AnalysisParams(mu=-1)
+    with pytest.raises(ValueError, match="lower range"):
+        AnalysisParams(mu=1, k=2, l=3)
+    with pytest.raises(ValueError, match="contacts"):
+        AnalysisParams(mu=1, contacts="all")
+    assert AnalysisParams(mu=0.1).resolved_epsilon == 1e-8
+    assert AnalysisParams(mu=1.0, k=3, l=3).kl == (3, 3)
