@@ -1,0 +1,58 @@
+"""``jamflow analyze RUN.h5``: the rigidity analysis of every frame of a run, as a table."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+
+def add_arguments(p):
+    p.add_argument("run", type=Path, help="per-run HDF5 file (from `jamflow simulate` or "
+                   "`jamflow ingest`)")
+    p.add_argument("--out", type=Path, required=True, help="per-frame table (.csv)")
+    p.add_argument("--mu", type=float, default=None,
+                   help="friction coefficient (default: the run's parameter set)")
+    p.add_argument("--epsilon", type=float, default=None,
+                   help="mobilization threshold (default: 1e-12 for mu=1, 1e-8 for mu=0.1)")
+    p.add_argument("--weak-as-sliding", action="store_true",
+                   help="count contacts with |f_n| < 1e-7 as sliding (SI V.B)")
+    p.add_argument("--contacts", choices=["geometric", "force"], default="geometric",
+                   help="which contacts count: all touching pairs or only |f| >= 1e-7")
+    p.add_argument("--k", type=int, default=None, help="pebble game k (default 3, or 2 if mu=0)")
+    p.add_argument("--l", type=int, default=None, help="pebble game l (default 2)")
+    p.add_argument("--label", action="append", default=[], metavar="KEY=VALUE",
+                   help="extra identity column for every row (repeatable)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+
+
+def parse_labels(items):
+    labels = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--label wants KEY=VALUE, got {item!r}")
+        labels[key] = value
+    return labels
+
+
+def run(args) -> int:
+    from jamflow.runanalysis import analyze_run
+
+    labels = parse_labels(args.label)
+    table = analyze_run(
+        args.run,
+        mu=args.mu,
+        epsilon=args.epsilon,
+        weak_as_sliding=args.weak_as_sliding,
+        contacts=args.contacts,
+        k=args.k,
+        l=args.l,
+        labels=labels,
+        progress=not args.no_progress,
+    )
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = args.out.with_suffix(args.out.suffix + ".part")
+    table.to_csv(tmp, index=False)
+    tmp.replace(args.out)  # never leave a half-written table that looks complete
+    print(f"jamflow analyze: {len(table)} frames of {args.run} -> {args.out}", file=sys.stderr)
+    return 0

@@ -1,0 +1,77 @@
+"""Analyse every frame of a per-run HDF5 file into the per-frame table.
+
+This is the glue between :mod:`jamflow.runfile` (what LAMMPS produced) and
+:mod:`jamflow.analysis` (what one frame means): it reads the run's parameter set for mu, adds
+the run's identity (set, protocol, rate, seed, N) and each frame's strain and convergence flags
+to the rows, and returns a pandas DataFrame.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from jamflow.analysis import AnalysisParams, FrameAnalysis
+
+
+def _run_identity(attrs: dict) -> dict:
+    params = attrs.get("params", {}) or {}
+    rate = attrs.get("rate")
+    protocol = attrs.get("protocol", "")
+    if rate is None or (isinstance(rate, float) and math.isnan(rate)):
+        rate = 0.0
+    return {
+        "set": attrs.get("set", attrs.get("set_name", "")),
+        "protocol": protocol,
+        "rate": float(rate) if protocol != "quasistatic" else 0.0,
+        "seed": int(attrs.get("seed", -1)),
+        "N": int(params.get("N", attrs.get("N", -1))),
+    }
+
+
+def analyze_run(
+    path: str | Path,
+    mu: float | None = None,
+    epsilon: float | None = None,
+    weak_as_sliding: bool = False,
+    contacts: str = "geometric",
+    k: int | None = None,
+    l: int | None = None,
+    labels: dict | None = None,
+    progress: bool = False,
+) -> pd.DataFrame:
+    """Per-frame table of a run. ``mu`` defaults to the run's parameter set."""
+    from jamflow.runfile import open_run
+
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"no run file {path}")
+    with open_run(path) as run:
+        attrs = dict(run.attrs)
+        params = attrs.get("params", {}) or {}
+        if mu is None:
+            if "mu" not in params:
+                raise KeyError(f"{path}: the run records no friction coefficient 'mu'; "
+                               f"pass --mu")
+            mu = float(params["mu"])
+        ana_params = AnalysisParams(mu=mu, epsilon=epsilon, weak_as_sliding=weak_as_sliding,
+                                    contacts=contacts, k=k, l=l)
+        identity = _run_identity(attrs)
+        identity.update({"mu": mu, "epsilon": ana_params.resolved_epsilon})
+        identity.update(labels or {})
+
+        def frames():
+            for q in range(len(run)):
+                fr = run.frame(q)
+                meta = dict(identity)
+                meta["frame"] = int(getattr(fr, "index", q))
+                meta["strain"] = float(fr.strain)
+                fmeta = getattr(fr, "meta", {}) or {}
+                meta["converged"] = bool(fmeta.get("converged", True))
+                meta["relax_steps"] = int(fmeta.get("relax_steps", 0))
+                yield meta, fr.network
+
+        table = FrameAnalysis(ana_params, progress=progress, total=len(run)).run(frames())
+    return table
