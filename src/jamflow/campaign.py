@@ -1,0 +1,252 @@
+"""The campaign of a config: which runs, which analyses, which files.
+
+The Snakefile stays declarative by asking this module every question about the config:
+which (entry, protocol, rate, seed) runs exist, which analysis variants apply to each, and what
+their paths are. Keeping it here means the same code is unit-tested, and ``jamflow`` users can
+ask the same questions from Python.
+
+Paths (all under ``results/``)::
+
+    {entry}/parameters.json                                   resolved parameter set
+    {entry}/packings/seed~{seed}.h5                           prepared unjammed packing
+    {entry}/{protocol}/rate~{rate}/seed~{seed}/run.h5         LAMMPS frames
+    {entry}/{protocol}/rate~{rate}/seed~{seed}/{akey}/frames.csv   per-frame analysis
+    aggregate/frames.csv, aggregate/binned.csv                all runs, binned
+    figures/...                                               SI figures and diagnostics
+
+``akey`` is derived from the analysis settings (``eps~1e-12_weak~0_contacts~geometric_kl~3-2``)
+so that changing epsilon or (k, l) writes new analysis files and never touches a simulation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+PROTOCOLS = ("finite_rate", "quasistatic")
+ANALYSIS_KEYS = ("epsilon", "weak_as_sliding", "contacts", "k", "l")
+
+
+class ConfigError(ValueError):
+    """A config that cannot describe a campaign; the message names the key."""
+
+
+def format_number(x: float) -> str:
+    """Short exact path form of a number: ``5e-04``, ``1e-12``, ``2.5e-05``; 0 is ``0``."""
+    if x == 0:
+        return "0"
+    short = f"{x:.0e}"
+    return short if float(short) == x else f"{x:.6g}"
+
+
+def format_rate(rate: float) -> str:
+    """Path form of a shear rate (``5e-04``); quasi-static runs use ``0``."""
+    return format_number(rate)
+
+
+@dataclass(frozen=True)
+class AnalysisSettings:
+    """Settings of one analysis variant of a run (see :class:`jamflow.analysis.AnalysisParams`)."""
+
+    epsilon: float
+    weak_as_sliding: bool
+    contacts: str
+    k: int
+    l: int
+
+    @property
+    def key(self) -> str:
+        return (f"eps~{format_number(self.epsilon)}_weak~{int(self.weak_as_sliding)}"
+                f"_contacts~{self.contacts}_kl~{self.k}-{self.l}")
+
+    def cli_args(self) -> str:
+        args = f"--epsilon {self.epsilon!r} --contacts {self.contacts} --k {self.k} --l {self.l}"
+        if self.weak_as_sliding:
+            args += " --weak-as-sliding"
+        return args
+
+
+@dataclass(frozen=True)
+class Run:
+    entry: str
+    protocol: str
+    rate: float
+    seed: int
+
+    @property
+    def rate_str(self) -> str:
+        return format_rate(self.rate)
+
+    @property
+    def dir(self) -> str:
+        return f"results/{self.entry}/{self.protocol}/rate~{self.rate_str}/seed~{self.seed}"
+
+    @property
+    def run_file(self) -> str:
+        return f"{self.dir}/run.h5"
+
+
+@dataclass
+class Entry:
+    name: str
+    set: str
+    protocol: str
+    rates: list[float]
+    seeds: list[int]
+    strain_max: float
+    frame_interval: float | None
+    parameters: dict[str, Any]
+    analyses: list[AnalysisSettings]
+    ranks: int = 1
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+class Campaign:
+    """A validated campaign. Build it with :meth:`from_config` from the Snakemake config."""
+
+    def __init__(self, entries: dict[str, Entry], config: dict):
+        self.entries = entries
+        self.config = config
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_config(cls, config: dict) -> Campaign:
+        from jamflow.params import get_parameter_set
+
+        user_sets = config.get("sets") or {}
+        seeds_default = list(config.get("seeds") or [])
+        global_analysis = dict(config.get("analysis") or {})
+        scan_default = list(global_analysis.pop("epsilon_scan", []) or [])
+        campaign = config.get("campaign") or {}
+        if not campaign:
+            raise ConfigError("campaign: no entries; add at least one under 'campaign:'")
+        entries = {}
+        for name, spec in campaign.items():
+            where = f"campaign.{name}"
+            if "/" in str(name) or not str(name):
+                raise ConfigError(f"{where}: entry names become directories; no '/' allowed")
+            protocol = spec.get("protocol")
+            if protocol not in PROTOCOLS:
+                raise ConfigError(f"{where}.protocol: {protocol!r} is not one of {PROTOCOLS}")
+            set_name = spec.get("set", name)
+            overrides = dict(spec.get("overrides") or {})
+            if spec.get("N") is not None:
+                overrides["N"] = spec["N"]
+            try:
+                ps = get_parameter_set(set_name, overrides, user_sets)
+            except ValueError as exc:
+                raise ConfigError(f"{where}.set: {exc}") from None
+            rates = [float(r) for r in (spec.get("rates") or [])]
+            if protocol == "finite_rate":
+                if not rates:
+                    raise ConfigError(f"{where}.rates: a finite_rate entry needs shear rates")
+                bad = [r for r in rates if not (r > 0 and math.isfinite(r))]
+                if bad:
+                    raise ConfigError(f"{where}.rates: shear rates must be > 0, got {bad}")
+                if len({format_rate(r) for r in rates}) != len(rates):
+                    raise ConfigError(f"{where}.rates: repeated rate in {rates}")
+            else:
+                if rates:
+                    raise ConfigError(f"{where}.rates: a quasistatic entry takes no rates "
+                                      f"(it uses the strain step frame_interval)")
+                rates = [0.0]
+            strain_max = float(spec.get("strain_max", 0.3))
+            interval = spec.get("frame_interval")
+            step = float(interval) if interval is not None else float(ps.delta_gamma)
+            if not step > 0:
+                raise ConfigError(f"{where}.frame_interval: must be > 0, got {interval}")
+            if not strain_max >= step:
+                raise ConfigError(
+                    f"{where}.strain_max: {strain_max} is below the frame interval {step}; "
+                    f"no frame would be written")
+            seeds = [int(s) for s in (spec.get("seeds") or seeds_default)]
+            if not seeds:
+                raise ConfigError(f"{where}.seeds: no seeds (set 'seeds:' globally or here)")
+            if len(set(seeds)) != len(seeds):
+                raise ConfigError(f"{where}.seeds: repeated seed in {seeds}")
+            analysis = dict(global_analysis)
+            analysis.update(spec.get("analysis") or {})
+            scan = spec.get("epsilon_scan")
+            if scan is None:
+                scan = scan_default if protocol == "quasistatic" else []
+            analyses = _analysis_variants(where, ps.mu, analysis, scan)
+            ranks = int(spec.get("ranks", 1))
+            if ranks < 1:
+                raise ConfigError(f"{where}.ranks: must be >= 1, got {ranks}")
+            params = ps.to_dict()
+            params["name"] = str(name)
+            entries[str(name)] = Entry(
+                name=str(name), set=str(set_name), protocol=protocol, rates=rates,
+                seeds=seeds, strain_max=strain_max,
+                frame_interval=float(interval) if interval is not None else None,
+                parameters=params, analyses=analyses, ranks=ranks,
+            )
+        return cls(entries, config)
+
+    # ------------------------------------------------------------------ queries
+    def runs(self, entry: str | None = None) -> list[Run]:
+        out = []
+        for e in self.entries.values():
+            if entry is not None and e.name != entry:
+                continue
+            for rate in e.rates:
+                for seed in e.seeds:
+                    out.append(Run(e.name, e.protocol, rate, seed))
+        return out
+
+    def entry(self, name: str) -> Entry:
+        return self.entries[name]
+
+    def rate_value(self, entry: str, rate_str: str) -> float:
+        for r in self.entries[entry].rates:
+            if format_rate(r) == rate_str:
+                return r
+        raise KeyError(f"campaign.{entry}: no rate {rate_str}")
+
+    def analysis(self, entry: str, akey: str) -> AnalysisSettings:
+        for a in self.entries[entry].analyses:
+            if a.key == akey:
+                return a
+        raise KeyError(f"campaign.{entry}: no analysis variant {akey}")
+
+    def run_files(self) -> list[str]:
+        return [r.run_file for r in self.runs()]
+
+    def frame_tables(self) -> list[str]:
+        return [f"{r.dir}/{a.key}/frames.csv"
+                for r in self.runs() for a in self.entries[r.entry].analyses]
+
+    def primary_frame_tables(self) -> list[str]:
+        """The first (default) analysis variant of every run."""
+        return [f"{r.dir}/{self.entries[r.entry].analyses[0].key}/frames.csv"
+                for r in self.runs()]
+
+    def diagnostics(self) -> list[str]:
+        return [f"{r.dir}/{self.entries[r.entry].analyses[0].key}/diagnostics.png"
+                for r in self.runs()]
+
+
+def _analysis_variants(where: str, mu: float, analysis: dict, scan) -> list[AnalysisSettings]:
+    from jamflow.analysis import AnalysisParams
+
+    unknown = sorted(set(analysis) - set(ANALYSIS_KEYS))
+    if unknown:
+        raise ConfigError(f"{where}.analysis: unknown key(s) {unknown}; allowed: {ANALYSIS_KEYS}")
+    variants = []
+    epsilons = [analysis.get("epsilon")] + [float(e) for e in scan]
+    for eps in epsilons:
+        try:
+            ap = AnalysisParams(
+                mu=mu, epsilon=eps,
+                weak_as_sliding=bool(analysis.get("weak_as_sliding", False)),
+                contacts=str(analysis.get("contacts", "geometric")),
+                k=analysis.get("k"), l=analysis.get("l"),
+            )
+        except ValueError as exc:
+            raise ConfigError(f"{where}.analysis: {exc}") from None
+        k, l = ap.kl
+        s = AnalysisSettings(ap.resolved_epsilon, ap.weak_as_sliding, ap.contacts, k, l)
+        if s not in variants:
+            variants.append(s)
+    return variants

@@ -1,0 +1,23 @@
+# Stage 3: the rigidity analysis of every frame of a run, one job per run and analysis
+# variant (frames are analysed inside the job: a job per frame would swamp the DAG).
+
+
+rule analyze:
+    input:
+        "results/{entry}/{protocol}/rate~{rate}/seed~{seed}/run.h5",
+    output:
+        "results/{entry}/{protocol}/rate~{rate}/seed~{seed}/{akey}/frames.csv",
+    params:
+        args=lambda w: CAMPAIGN.analysis(w.entry, w.akey).cli_args(),
+    log:
+        "logs/{entry}/{protocol}/rate~{rate}/seed~{seed}/{akey}/analyze.log",
+    benchmark:
+        "benchmarks/{entry}/{protocol}/rate~{rate}/seed~{seed}/{akey}/analyze.tsv"
+    threads: 1
+    resources:
+        mem_mb=lambda w: 500 + entry_of(w).parameters["N"] // 5,
+        runtime=lambda w, attempt: 30 * attempt,
+    group:
+        "analysis"
+    shell:
+        "jamflow analyze {input} --out {output} {params.args} --no-progress > {log} 2>&1"

@@ -1,0 +1,108 @@
+# Stage 5: the SI figures from the aggregated tables, and per-run diagnostics.
+
+
+def sample_run():
+    """The run whose frame Fig. 1b and the packing picture draw."""
+    name = config["figures"].get("sample_entry")
+    runs = CAMPAIGN.runs(name) if name else (
+        [r for r in CAMPAIGN.runs() if r.protocol == "quasistatic"] or CAMPAIGN.runs())
+    if not runs:
+        raise WorkflowError(f"figures.sample_entry: no runs in entry {name!r}")
+    return runs[0]
+
+
+def figure_args(wildcards):
+    f = config["figures"]
+    return {
+        "fig2": f"--mu {f['fig2_mu']}",
+        "fig3": f"--mu {f['fig3_mu']}",
+        "fig4": f"--mu {f['fig4_mu']}",
+        "fig6": f"--mu-a {f['fig6_mu_a']} --mu-b {f['fig6_mu_b']}",
+    }[wildcards.fig]
+
+
+rule figure_binned:
+    input:
+        "results/aggregate/binned.csv",
+    output:
+        png=report("results/figures/{fig}.png", category="SI figures"),
+        pdf="results/figures/{fig}.pdf",
+    wildcard_constraints:
+        fig="fig2|fig3|fig4|fig6",
+    params:
+        args=figure_args,
+        stem=lambda w, output: output.png[: -len(".png")],
+    log:
+        "logs/figures/{fig}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "jamflow figures {wildcards.fig} --aggregate {input} {params.args}"
+        " --out {params.stem} > {log} 2>&1"
+
+
+rule figure_epsilon:
+    input:
+        "results/aggregate/frames.csv",
+    output:
+        png=report("results/figures/fig5.png", category="SI figures"),
+        pdf="results/figures/fig5.pdf",
+    params:
+        args=lambda w: (f"--mu-a {config['figures']['fig5_mu_a']}"
+                        f" --mu-c {config['figures']['fig5_mu_c']}"),
+    log:
+        "logs/figures/fig5.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "jamflow figures fig5 --frames {input} {params.args} --out results/figures/fig5"
+        " > {log} 2>&1"
+
+
+rule figure_frame:
+    input:
+        lambda w: sample_run().run_file,
+    output:
+        png=report("results/figures/{fig}.png", category="SI figures"),
+        pdf="results/figures/{fig}.pdf",
+    wildcard_constraints:
+        fig="fig1b|packing",
+    params:
+        frame=config["figures"]["sample_frame"],
+        analysis=lambda w: CAMPAIGN.entry(sample_run().entry).analyses[0].cli_args(),
+    log:
+        "logs/figures/{fig}.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    shell:
+        "jamflow figures {wildcards.fig} --run {input} --frame {params.frame}"
+        " {params.analysis} --out results/figures/{wildcards.fig} > {log} 2>&1"
+
+
+rule diagnostics:
+    input:
+        "results/{entry}/{protocol}/rate~{rate}/seed~{seed}/{akey}/frames.csv",
+    output:
+        png=report(
+            "results/{entry}/{protocol}/rate~{rate}/seed~{seed}/{akey}/diagnostics.png",
+            category="run diagnostics",
+        ),
+        pdf="results/{entry}/{protocol}/rate~{rate}/seed~{seed}/{akey}/diagnostics.pdf",
+    params:
+        stem=lambda w, output: output.png[: -len(".png")],
+    log:
+        "logs/{entry}/{protocol}/rate~{rate}/seed~{seed}/{akey}/diagnostics.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    group:
+        "analysis"
+    shell:
+        "jamflow figures diagnostics --frames {input} --out {params.stem} > {log} 2>&1"
