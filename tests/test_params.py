@@ -1,0 +1,107 @@
+"""Parameter sets: Table I values, validation naming the field, overrides and extra sets."""
+
+import json
+import math
+
+import pytest
+
+from jamflow.params import BUILTIN_SETS, ParameterSet, get_parameter_set, load_sets_file
+
+
+def test_table_one_rows():
+    # values typed from SI Table I
+    rows = {
+        "I": (2.0, 2.0, 1e-4, 3.0, 1.0, 1 / 0.35, 0.81, 16384),
+        "II": (2.0, 2.0, 1e-3, 3.0, 1.0, 1 / 0.35, 0.81, 2000),
+        "III": (1.0, 1.0, 1e-4, 0.1, 0.1, 10.0, 0.83, 4096),
+        "IV": (1.0, 1.0, 1e-3, 0.1, 0.1, 0.1, 0.83, 4096),
+    }
+    for name, (kn, kt, dg, etan, mu, eta, phi, n) in rows.items():
+        ps = get_parameter_set(name)
+        assert (ps.k_n, ps.k_t, ps.delta_gamma, ps.eta_n, ps.mu, ps.phi, ps.N) == (
+            kn, kt, dg, etan, mu, phi, n)
+        assert ps.eta == pytest.approx(eta)
+        assert ps.eta_t == pytest.approx(etan / 2)
+        assert (ps.dt, ps.rho, ps.diameter_ratio) == (0.002, 1.0, 1.4)
+
+
+def test_frictionless_set_is_II_with_mu_zero():
+    f0, ii = get_parameter_set("F0"), get_parameter_set("II")
+    assert f0.mu == 0.0
+    diff = {k for k, v in f0.to_dict().items() if ii.to_dict()[k] != v}
+    assert diff == {"name", "mu", "description"}
+
+
+def test_derived_masses_and_box():
+    ps = get_parameter_set("II")
+    m1, m2 = ps.masses
+    assert m1 == pytest.approx(math.pi / 4) and m2 == pytest.approx(math.pi * 0.49)
+    # packing fraction of the box recomputed by hand
+    disk_area = 1000 * math.pi * (0.25 + 0.49)
+    assert disk_area / ps.box_length**2 == pytest.approx(0.81)
+
+
+@pytest.mark.parametrize(
+    "field,value",
+    [("phi", 1.2), ("phi", 0.0), ("k_n", 0.0), ("k_t", -1.0), ("N", 63), ("dt", 0.5),
+     ("mu", -0.1), ("damping", "sideways"), ("diameter_ratio", 0.5), ("qs_tol", 0.0)],
+)
+def test_invalid_values_name_the_field(field, value):
+    with pytest.raises(ValueError, match=f"'{field}'"):
+        get_parameter_set("II", overrides={field: value})
+
+
+def test_dt_bound_follows_stiffness():
+    # dt = 0.002 is fine for k_n = 2, but a 10^5 times stiffer spring needs a smaller step
+    with pytest.raises(ValueError, match="'dt'.*stability bound"):
+        get_parameter_set("II", overrides={"k_n": 2e5})
+    assert get_parameter_set("II", overrides={"k_n": 2e5, "dt": 1e-5}).dt == 1e-5
+
+
+def test_unknown_override_field_is_named():
+    with pytest.raises(ValueError, match="'kn'"):
+        get_parameter_set("II", overrides={"kn": 3})
+
+
+def test_string_overrides_are_coerced():
+    ps = get_parameter_set("II", overrides={"N": "64", "mu": "0.5", "eta_mass_scaled": "no"})
+    assert ps.N == 64 and ps.mu == 0.5 and ps.eta_mass_scaled is False
+    with pytest.raises(ValueError, match="'N'"):
+        get_parameter_set("II", overrides={"N": "6.5"})
+
+
+def test_extra_sets_with_base_and_full(tmp_path):
+    extra = {
+        "soft": {"base": "II", "k_n": 1.0, "k_t": 1.0, "N": 64},
+        "mine": {k: v for k, v in BUILTIN_SETS["IV"].to_dict().items()
+                 if k not in ("name", "description")},
+    }
+    soft = get_parameter_set("soft", extra_sets=extra)
+    assert (soft.k_n, soft.N, soft.mu) == (1.0, 64, 1.0)
+    assert get_parameter_set("mine", extra_sets=extra).eta == 0.1
+    with pytest.raises(ValueError, match="missing field"):
+        get_parameter_set("x", extra_sets={"x": {"k_n": 1.0}})
+    with pytest.raises(ValueError, match="unknown base"):
+        get_parameter_set("x", extra_sets={"x": {"base": "VII"}})
+    with pytest.raises(ValueError, match="unknown parameter set 'VII'"):
+        get_parameter_set("VII")
+    p = tmp_path / "sets.json"
+    p.write_text(json.dumps({"sets": extra}))
+    assert get_parameter_set("soft", extra_sets=load_sets_file(p)).N == 64
+    y = tmp_path / "sets.yaml"
+    y.write_text("soft:\n  base: II\n  N: 32\n")
+    assert get_parameter_set("soft", extra_sets=load_sets_file(y)).N == 32
+
+
+def test_roundtrip_dict():
+    ps = get_parameter_set("III")
+    assert ParameterSet.from_dict(json.loads(ps.to_json())) == ps
+
+
+def test_damping_coefficients():
+    ps = get_parameter_set("II")
+    m1, m2 = ps.masses
+    g1, g2 = ps.damping_coefficients()
+    assert g1 == pytest.approx(m1 / 0.35) and g2 == pytest.approx(m2 / 0.35)
+    ps2 = get_parameter_set("II", overrides={"eta_mass_scaled": False})
+    assert ps2.damping_coefficients() == pytest.approx((1 / 0.35, 1 / 0.35))
