@@ -1,0 +1,236 @@
+"""Reading LAMMPS text dumps (per-atom ``custom`` and ``local``) into run-file frames.
+
+The simulation layer writes its frames with exactly these dumps, and ``jamflow ingest`` reads a
+user's own dumps with the same code. Column names expected (rename with ``dump_modify colname``
+or with the ``colmap`` argument):
+
+* per-atom (``dump custom``): ``id type radius x y ix iy`` required; ``mass vx vy omegaz fx fy
+  tqz`` optional (mass defaults to ``rho * pi * radius**2``; the others to 0).
+* contacts (``dump local``): ``id1 id2`` (``patom1 patom2`` of ``compute property/local``),
+  ``fnx fny`` (``fx fy`` of ``compute pair/local``: the normal force on atom 1),
+  ``ftx fty`` (``p1 p2`` of pair granular: the tangential force on atom 1),
+  ``dx dy`` (``p10 p11``: x_1 - x_2, the separation to the touching image).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from jamflow.network import Box
+from jamflow.runfile import FrameData
+
+ATOM_REQUIRED = ("id", "type", "radius", "x", "y", "ix", "iy")
+ATOM_OPTIONAL = ("mass", "vx", "vy", "omegaz", "fx", "fy", "tqz")
+LOCAL_REQUIRED = ("id1", "id2", "fnx", "fny", "ftx", "fty", "dx", "dy")
+
+
+@dataclass
+class DumpBlock:
+    """One snapshot of a dump file: timestep, box, column names and the (rows, cols) data."""
+
+    path: Path
+    timestep: int
+    box: Box
+    origin: tuple[float, float]
+    columns: list[str]
+    data: np.ndarray
+
+    def column(self, name: str) -> np.ndarray:
+        return self.data[:, self.columns.index(name)]
+
+
+def _box_from_bounds(lines: list[str], header: str, path: Path, lineno: int):
+    """Box from the BOX BOUNDS item (orthogonal or triclinic 'xy xz yz' form)."""
+    rows = [list(map(float, ln.split())) for ln in lines]
+    if len(rows) != 3:
+        raise ValueError(f"{path}:{lineno}: BOX BOUNDS needs 3 lines")
+    if "xy" in header.split():
+        (xlb, xhb, xy), (ylb, yhb, xz), (zlb, zhb, yz) = (r[:3] for r in rows)
+        xlo = xlb - min(0.0, xy, xz, xy + xz)
+        xhi = xhb - max(0.0, xy, xz, xy + xz)
+        ylo = ylb - min(0.0, yz)
+        yhi = yhb - max(0.0, yz)
+    else:
+        (xlo, xhi), (ylo, yhi) = rows[0][:2], rows[1][:2]
+        xy = 0.0
+    return Box(xhi - xlo, yhi - ylo, xy), (xlo, ylo)
+
+
+def read_dump(path: str | Path) -> Iterator[DumpBlock]:
+    """Iterate over the snapshots of a LAMMPS text dump (atom or local style)."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"dump file {path} does not exist")
+    with path.open() as fh:
+        lines = fh.read().splitlines()
+    pos = 0
+    n_lines = len(lines)
+    while pos < n_lines:
+        if not lines[pos].strip():
+            pos += 1
+            continue
+        if not lines[pos].startswith("ITEM: TIMESTEP"):
+            raise ValueError(f"{path}:{pos + 1}: expected 'ITEM: TIMESTEP', got {lines[pos]!r}")
+        timestep = int(lines[pos + 1].split()[0])
+        pos += 2
+        count = None
+        box = origin = None
+        columns = None
+        while pos < n_lines:
+            item = lines[pos]
+            if item.startswith("ITEM: NUMBER OF"):
+                count = int(lines[pos + 1])
+                pos += 2
+            elif item.startswith("ITEM: BOX BOUNDS"):
+                box, origin = _box_from_bounds(lines[pos + 1 : pos + 4], item, path, pos + 1)
+                pos += 4
+            elif item.startswith("ITEM: ATOMS") or item.startswith("ITEM: ENTRIES"):
+                columns = item.split()[2:]
+                pos += 1
+                break
+            elif item.startswith("ITEM:"):
+                # other header items (TIME, UNITS, ...) carry one line each
+                pos += 2
+            else:
+                raise ValueError(f"{path}:{pos + 1}: unexpected line {item!r}")
+        if count is None or columns is None or box is None:
+            raise ValueError(f"{path}: snapshot at timestep {timestep} has an incomplete header")
+        body = lines[pos : pos + count]
+        if len(body) < count:
+            raise ValueError(
+                f"{path}: snapshot at timestep {timestep} is truncated "
+                f"({len(body)} of {count} rows)"
+            )
+        if count:
+            data = np.array(" ".join(body).split(), dtype=float)
+            if data.size != count * len(columns):
+                raise ValueError(
+                    f"{path}: snapshot at timestep {timestep}: {data.size} values for "
+                    f"{count} rows of {len(columns)} columns"
+                )
+            data = data.reshape(count, len(columns))
+        else:
+            data = np.zeros((0, len(columns)))
+        pos += count
+        yield DumpBlock(path, timestep, box, origin, columns, data)
+
+
+def _rename(block: DumpBlock, colmap: dict[str, str] | None) -> DumpBlock:
+    if colmap:
+        block.columns = [colmap.get(c, c) for c in block.columns]
+    return block
+
+
+def _require(block: DumpBlock, names, kind: str) -> None:
+    missing = [c for c in names if c not in block.columns]
+    if missing:
+        raise ValueError(
+            f"{block.path}: {kind} dump (timestep {block.timestep}) lacks column(s) "
+            f"{', '.join(missing)}; it has {', '.join(block.columns)}"
+        )
+
+
+def build_frame(
+    atoms: DumpBlock,
+    contacts: DumpBlock,
+    index: int,
+    strain: float,
+    rho: float = 1.0,
+    meta: dict | None = None,
+    colmap: dict[str, str] | None = None,
+) -> FrameData:
+    """Combine one per-atom and one local snapshot of the same timestep into a frame.
+
+    Converts LAMMPS's ``dx = x_i - x_j`` into the branch vector ``j - i`` and derives the image
+    shift of every contact; a contact whose branch does not match the stored positions (modulo
+    the lattice) is an error, which also catches id columns out of step with the forces.
+    """
+    atoms = _rename(atoms, colmap)
+    contacts = _rename(contacts, colmap)
+    _require(atoms, ATOM_REQUIRED, "per-atom")
+    _require(contacts, LOCAL_REQUIRED, "local (contacts)")
+    if atoms.timestep != contacts.timestep:
+        raise ValueError(
+            f"timestep mismatch: {atoms.path} is at {atoms.timestep}, "
+            f"{contacts.path} at {contacts.timestep}"
+        )
+    order = np.argsort(atoms.column("id"), kind="stable")
+    A = atoms.data[order]
+    col = {c: A[:, atoms.columns.index(c)] for c in atoms.columns}
+    ids = col["id"].astype(np.int64)
+    n = ids.size
+    radius = col["radius"]
+    mass = col["mass"] if "mass" in col else rho * math.pi * radius**2
+    zeros = np.zeros(n)
+    arrays = {
+        "id": ids,
+        "type": col["type"].astype(np.int64),
+        "radius": radius,
+        "mass": mass,
+        "pos": np.stack([col["x"], col["y"]], axis=1),
+        "image": np.stack([col["ix"], col["iy"]], axis=1).astype(np.int64),
+        "vel": np.stack([col.get("vx", zeros), col.get("vy", zeros)], axis=1),
+        "omega": col.get("omegaz", zeros),
+        "force": np.stack([col.get("fx", zeros), col.get("fy", zeros)], axis=1),
+        "torque": col.get("tqz", zeros),
+    }
+    C = contacts.data
+    c = {name: C[:, contacts.columns.index(name)] for name in LOCAL_REQUIRED}
+    id1 = c["id1"].astype(np.int64)
+    id2 = c["id2"].astype(np.int64)
+    ci = np.searchsorted(ids, id1)
+    cj = np.searchsorted(ids, id2)
+    for name, idx, want in (("id1", ci, id1), ("id2", cj, id2)):
+        bad = (idx >= n) | (ids[np.minimum(idx, n - 1)] != want)
+        if np.any(bad):
+            k = int(np.flatnonzero(bad)[0])
+            raise ValueError(f"{contacts.path}: contact row {k}: {name}={want[k]} is no atom id")
+    branch = -np.stack([c["dx"], c["dy"]], axis=1)  # LAMMPS dx = x_i - x_j
+    dist = np.linalg.norm(branch, axis=1)
+    nrm = branch / np.where(dist > 0, dist, 1.0)[:, None]
+    fvec = np.stack([c["fnx"], c["fny"]], axis=1)
+    # normal force on i is -fn * n (repulsion pushes i away from j)
+    fn = -np.einsum("ij,ij->i", fvec, nrm)
+    ft = np.stack([c["ftx"], c["fty"]], axis=1)
+    box = atoms.box
+    delta = branch - (arrays["pos"][cj] - arrays["pos"][ci])
+    sy = np.rint(delta[:, 1] / box.Ly)
+    sx = np.rint((delta[:, 0] - sy * box.xy) / box.Lx)
+    shift = np.stack([sx, sy], axis=1).astype(np.int64)
+    resid = np.abs(delta - box.shift_vectors(shift)).max(axis=1) if len(delta) else np.zeros(0)
+    # Under fix deform the forces (and dx) were computed before the step's box change, the dump
+    # header holds the box after it: they differ by one step of tilt. Anything beyond a small
+    # fraction of a radius means the id columns do not belong to the force rows.
+    tol = 0.01 * float(radius.min()) if n else 0.0
+    if len(delta) and resid.max() > tol:
+        k = int(np.argmax(resid))
+        raise ValueError(
+            f"{contacts.path}: contact row {k} ({id1[k]}-{id2[k]}): separation "
+            f"({c['dx'][k]:.6g}, {c['dy'][k]:.6g}) does not match the atom positions of "
+            f"{atoms.path} modulo the box (off by {resid[k]:.3g})"
+        )
+    arrays.update(ci=ci, cj=cj, fn=fn, ft=ft, branch=branch, shift=shift)
+    meta = dict(meta or {})
+    meta["branch_residual"] = float(resid.max()) if len(resid) else 0.0
+    return FrameData(index=index, strain=float(strain), step=atoms.timestep, box=box,
+                     arrays=arrays, meta=meta, origin=atoms.origin)
+
+
+def unwrap_strain(tilts: np.ndarray, Lx: np.ndarray, Ly: np.ndarray) -> np.ndarray:
+    """Shear strain xy/Ly with LAMMPS's box flips (tilt jumps of +-Lx) undone, (F,) -> (F,).
+
+    Each frame's tilt is shifted by the multiple of Lx that makes it closest to the previous
+    unwrapped tilt, so frames must be closer in strain than half a flip (Lx / (2 Ly)).
+    """
+    tilts = np.asarray(tilts, dtype=float)
+    out = np.empty_like(tilts)
+    prev = 0.0
+    for k, (t, lx) in enumerate(zip(tilts, np.broadcast_to(Lx, tilts.shape), strict=True)):
+        t = t + lx * np.rint((prev - t) / lx) if k else t
+        out[k] = prev = t
+    return out / np.asarray(Ly, dtype=float)

@@ -1,0 +1,275 @@
+"""The per-run HDF5 file: run attributes plus one group per strain frame.
+
+Layout (``format = "jamflow-run"``, ``format_version = 1``)::
+
+    /                      attrs: format, format_version, n_frames, status, and the run
+                           attributes (parameter set as JSON, protocol, rate, seed, versions,
+                           LAMMPS input text, preparation protocol, ...)
+    /frames/000000/        attrs: index, strain, step, Lx, Ly, xy, xlo, ylo, meta (JSON)
+        id, type           (N,) int64      particles sorted by LAMMPS id
+        radius, mass       (N,) float64
+        pos, image         (N, 2) float64 / int64   wrapped positions and image flags
+        vel                (N, 2)
+        omega, torque      (N,)            angular velocity and torque about z
+        force              (N, 2)          LAMMPS per-atom force (all forces, incl. damping)
+        ci, cj             (C,) int64      contact particle indices (rows of the arrays above)
+        fn                 (C,)            normal force on i, >0 repulsive (may be <0 in a
+                                           fast-separating damped contact)
+        ft                 (C, 2)          tangential force vector on i
+        branch             (C, 2)          vector from i to the touching image of j
+        shift              (C, 2) int64    image of j that touches i (network.py convention)
+
+Frames are appended only when complete: the group is written, then ``n_frames`` is raised and
+the file flushed. A reader sees exactly ``n_frames`` frames; a group beyond that is debris of an
+interrupted write and is overwritten on resume. ``status`` is ``"complete"`` only when the run
+reached its target strain.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from jamflow.network import Box, ContactNetwork
+
+FORMAT = "jamflow-run"
+FORMAT_VERSION = 1
+
+PARTICLE_FIELDS = ("id", "type", "radius", "mass", "pos", "image", "vel", "omega", "force",
+                   "torque")
+CONTACT_FIELDS = ("ci", "cj", "fn", "ft", "branch", "shift")
+_INT_FIELDS = {"id", "type", "image", "ci", "cj", "shift"}
+
+
+@dataclass
+class FrameData:
+    """Arrays of one frame before it is written (see the module docstring for shapes)."""
+
+    index: int
+    strain: float
+    step: int
+    box: Box
+    arrays: dict[str, np.ndarray]
+    meta: dict[str, Any] = field(default_factory=dict)
+    origin: tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass
+class Frame:
+    """One stored frame: ``.index``, ``.strain``, ``.box``, ``.network``, ``.meta``."""
+
+    index: int
+    strain: float
+    step: int
+    box: Box
+    arrays: dict[str, np.ndarray]
+    meta: dict[str, Any]
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self.arrays[key]
+
+    @property
+    def n_particles(self) -> int:
+        return int(self.arrays["id"].size)
+
+    @property
+    def network(self) -> ContactNetwork:
+        """The frame as a :class:`~jamflow.network.ContactNetwork`.
+
+        A contact whose normal force came out attractive (possible only while a damped contact
+        separates fast) gets ``fn = 0``; how many were clipped is in ``meta["n_attractive"]``.
+        """
+        a = self.arrays
+        fn = a["fn"]
+        meta = dict(self.meta)
+        meta.update(index=self.index, strain=self.strain, step=self.step)
+        meta["n_attractive"] = int(np.count_nonzero(fn < 0))
+        return ContactNetwork.from_arrays(
+            positions=a["pos"],
+            radii=a["radius"],
+            box=self.box,
+            i=a["ci"],
+            j=a["cj"],
+            fn=np.maximum(fn, 0.0),
+            ft=a["ft"],
+            branch=a["branch"],
+            shift=a["shift"],
+            masses=a["mass"],
+            velocities=a["vel"],
+            meta=meta,
+        )
+
+
+def _json_attr(value: Any) -> Any:
+    """HDF5 attributes hold scalars and strings; anything else is stored as JSON text."""
+    if isinstance(value, str | int | float | bool | np.integer | np.floating):
+        return value
+    return json.dumps(value, sort_keys=True)
+
+
+class RunWriter:
+    """Append-only writer of a run file. Use :meth:`create` or :meth:`open_append`."""
+
+    def __init__(self, h5: h5py.File):
+        self.h5 = h5
+
+    @classmethod
+    def create(cls, path: str | Path, attrs: dict[str, Any]) -> RunWriter:
+        h5 = h5py.File(path, "w", libver="latest")
+        h5.attrs["format"] = FORMAT
+        h5.attrs["format_version"] = FORMAT_VERSION
+        h5.attrs["n_frames"] = 0
+        h5.attrs["status"] = "running"
+        for k, v in attrs.items():
+            h5.attrs[k] = _json_attr(v)
+        h5.create_group("frames")
+        h5.flush()
+        return cls(h5)
+
+    @classmethod
+    def open_append(cls, path: str | Path) -> RunWriter:
+        path = Path(path)
+        try:
+            h5 = h5py.File(path, "r+", libver="latest")
+        except OSError as exc:
+            raise ValueError(f"run file {path} cannot be opened for appending: {exc}") from None
+        if h5.attrs.get("format") != FORMAT:
+            h5.close()
+            raise ValueError(f"{path} is not a jamflow run file (no format={FORMAT!r} attribute)")
+        return cls(h5)
+
+    @property
+    def n_frames(self) -> int:
+        return int(self.h5.attrs["n_frames"])
+
+    def set_attrs(self, **attrs: Any) -> None:
+        for k, v in attrs.items():
+            self.h5.attrs[k] = _json_attr(v)
+        self.h5.flush()
+
+    def append(self, frame: FrameData) -> None:
+        """Write ``frame`` as frame number ``n_frames``; then count it and flush."""
+        k = self.n_frames
+        if frame.index != k:
+            raise ValueError(f"frame index {frame.index} appended where frame {k} is due")
+        missing = [f for f in PARTICLE_FIELDS + CONTACT_FIELDS if f not in frame.arrays]
+        if missing:
+            raise ValueError(f"frame {k}: missing arrays {', '.join(missing)}")
+        frames = self.h5["frames"]
+        name = f"{k:06d}"
+        if name in frames:  # debris of an interrupted write: never counted, so replace it
+            del frames[name]
+        g = frames.create_group(name)
+        for key in PARTICLE_FIELDS + CONTACT_FIELDS:
+            arr = np.asarray(frame.arrays[key])
+            arr = arr.astype(np.int64 if key in _INT_FIELDS else np.float64, copy=False)
+            g.create_dataset(key, data=arr)
+        g.attrs["index"] = k
+        g.attrs["strain"] = float(frame.strain)
+        g.attrs["step"] = int(frame.step)
+        g.attrs["Lx"], g.attrs["Ly"], g.attrs["xy"] = frame.box.Lx, frame.box.Ly, frame.box.xy
+        g.attrs["xlo"], g.attrs["ylo"] = frame.origin
+        g.attrs["meta"] = json.dumps(frame.meta, sort_keys=True)
+        self.h5.flush()
+        # only now does the frame count
+        self.h5.attrs["n_frames"] = k + 1
+        self.h5.flush()
+
+    def close(self) -> None:
+        if self.h5.id.valid:
+            self.h5.close()
+
+    def __enter__(self) -> RunWriter:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class RunReader:
+    """Read access to a run file; see :func:`open_run`."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        if not self.path.exists():
+            raise FileNotFoundError(f"run file {self.path} does not exist")
+        try:
+            self.h5 = h5py.File(self.path, "r")
+        except OSError as exc:
+            raise ValueError(f"{self.path} is not a readable HDF5 file: {exc}") from None
+        if self.h5.attrs.get("format") != FORMAT:
+            self.h5.close()
+            raise ValueError(f"{self.path} is not a jamflow run file")
+        self.attrs: dict[str, Any] = {}
+        for k, v in self.h5.attrs.items():
+            if isinstance(v, bytes):
+                v = v.decode()
+            if isinstance(v, np.generic):
+                v = v.item()
+            if isinstance(v, str) and v[:1] in "{[":
+                try:
+                    v = json.loads(v)
+                except json.JSONDecodeError:
+                    pass
+            self.attrs[k] = v
+        self._n = int(self.attrs.get("n_frames", 0))
+
+    @property
+    def n_frames(self) -> int:
+        return self._n
+
+    @property
+    def complete(self) -> bool:
+        """True when the run reached its target strain (``status == "complete"``)."""
+        return self.attrs.get("status") == "complete"
+
+    @property
+    def strains(self) -> np.ndarray:
+        """Strain of every frame, (n_frames,)."""
+        return np.array([self.h5["frames"][f"{k:06d}"].attrs["strain"] for k in range(self._n)])
+
+    def __len__(self) -> int:
+        return self._n
+
+    def frame(self, k: int) -> Frame:
+        if k < 0:
+            k += self._n
+        if not 0 <= k < self._n:
+            raise IndexError(f"{self.path}: frame {k} out of range (run has {self._n} frames)")
+        g = self.h5["frames"][f"{k:06d}"]
+        arrays = {key: g[key][()] for key in g.keys()}
+        box = Box(float(g.attrs["Lx"]), float(g.attrs["Ly"]), float(g.attrs["xy"]))
+        meta = json.loads(g.attrs["meta"])
+        return Frame(int(g.attrs["index"]), float(g.attrs["strain"]), int(g.attrs["step"]), box,
+                     arrays, meta)
+
+    def __iter__(self) -> Iterator[Frame]:
+        for k in range(self._n):
+            yield self.frame(k)
+
+    def close(self) -> None:
+        if self.h5.id.valid:
+            self.h5.close()
+
+    def __enter__(self) -> RunReader:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def open_run(path: str | Path) -> RunReader:
+    """Open a run file for reading (a context manager; iterate it for its frames)."""
+    return RunReader(path)
+
+
+def load_frame(path: str | Path, k: int) -> ContactNetwork:
+    """Frame ``k`` of the run file at ``path`` as a :class:`~jamflow.network.ContactNetwork`."""
+    with open_run(path) as run:
+        return run.frame(k).network
