@@ -105,6 +105,7 @@ def model_block(ps: ParameterSet, thermo_every: int = 10000) -> str:
         x_t=float(ps.eta_t / ps.eta_n) if ps.eta_n > 0 else 0.0, mu=float(ps.mu),
         skin=float(ps.skin), dt=float(ps.dt), rot_damping=rot,
         eta_scale2=float(g2 / g1) if g1 else 1.0, qs_tol=float(ps.qs_tol),
+        gamma_atom=f"{ps.eta!r}*mass" if ps.eta_mass_scaled else f"{ps.eta!r}",
         thermo_every=int(thermo_every),
     )
 
@@ -216,14 +217,21 @@ def protocol_block(ps: ParameterSet, plan: Plan, first_frame: int, resume_step: 
         )
     # quasi-static: the box is at rest while relaxing, so affine damping = absolute damping
     trans, _ = damping_blocks(ps, affine=False)
-    ramp_rate = plan.frame_strain / (ps.qs_ramp_steps * ps.dt)
     return render(
         "quasistatic", k_first=first_frame, k_last=plan.n_frames - 1,
         frame_strain=float(plan.frame_strain), qs_ramp_steps=ps.qs_ramp_steps,
         qs_tol=float(ps.qs_tol), qs_check_every=ps.qs_check_every,
-        qs_max_steps=ps.qs_max_steps, trans_damping=trans, ramp_rate=float(ramp_rate),
+        qs_max_steps=ps.qs_max_steps, trans_damping=trans,
+        qs_step=qs_step_block(ps, plan.frame_strain),
         no_step_frame=0 if fresh else -1, frame_dumps=frame_dumps(1, "${k}"),
     )
+
+
+def qs_step_block(ps: ParameterSet, strain: float) -> str:
+    """One quasi-static strain step (affine ramp with forces off); see templates/qs_step.in."""
+    ramp_rate = strain / (ps.qs_ramp_steps * ps.dt)
+    return render("qs_step", frame_strain=float(strain), ramp_rate=float(ramp_rate),
+                  qs_ramp_steps=ps.qs_ramp_steps)
 
 
 def header(ps: ParameterSet, seed: int, plan: Plan, note: str) -> str:
