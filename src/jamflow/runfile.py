@@ -62,7 +62,10 @@ class FrameData:
 
 @dataclass
 class Frame:
-    """One stored frame: ``.index``, ``.strain``, ``.box``, ``.network``, ``.meta``."""
+    """One stored frame: ``.index``, ``.strain``, ``.box``, ``.network``, ``.meta``.
+
+    ``frame["pos"]`` etc. give the stored arrays; ``.origin`` is the box corner (xlo, ylo).
+    """
 
     index: int
     strain: float
@@ -70,6 +73,7 @@ class Frame:
     box: Box
     arrays: dict[str, np.ndarray]
     meta: dict[str, Any]
+    origin: tuple[float, float] = (0.0, 0.0)
 
     def __getitem__(self, key: str) -> np.ndarray:
         return self.arrays[key]
@@ -246,8 +250,9 @@ class RunReader:
         arrays = {key: g[key][()] for key in g.keys()}
         box = Box(float(g.attrs["Lx"]), float(g.attrs["Ly"]), float(g.attrs["xy"]))
         meta = json.loads(g.attrs["meta"])
+        origin = (float(g.attrs["xlo"]), float(g.attrs["ylo"]))
         return Frame(int(g.attrs["index"]), float(g.attrs["strain"]), int(g.attrs["step"]), box,
-                     arrays, meta)
+                     arrays, meta, origin)
 
     def __iter__(self) -> Iterator[Frame]:
         for k in range(self._n):

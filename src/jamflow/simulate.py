@@ -100,9 +100,7 @@ def model_block(ps: ParameterSet, thermo_every: int = 10000) -> str:
     g1, g2 = ps.damping_coefficients()
     _, rot = damping_blocks(ps, affine=False)
     return render(
-        "model",
-        k_n=float(ps.k_n), eta_n=float(ps.eta_n), k_t=float(ps.k_t),
-        x_t=float(ps.eta_t / ps.eta_n) if ps.eta_n > 0 else 0.0, mu=float(ps.mu),
+        "model", **_contact_coeffs(ps),
         skin=float(ps.skin), dt=float(ps.dt), rot_damping=rot,
         eta_scale2=float(g2 / g1) if g1 else 1.0, qs_tol=float(ps.qs_tol),
         gamma_atom=f"{ps.eta!r}*mass" if ps.eta_mass_scaled else f"{ps.eta!r}",
@@ -231,7 +229,12 @@ def qs_step_block(ps: ParameterSet, strain: float) -> str:
     """One quasi-static strain step (affine ramp with forces off); see templates/qs_step.in."""
     ramp_rate = strain / (ps.qs_ramp_steps * ps.dt)
     return render("qs_step", frame_strain=float(strain), ramp_rate=float(ramp_rate),
-                  qs_ramp_steps=ps.qs_ramp_steps)
+                  qs_ramp_steps=ps.qs_ramp_steps, **_contact_coeffs(ps))
+
+
+def _contact_coeffs(ps: ParameterSet) -> dict[str, float]:
+    return dict(k_n=float(ps.k_n), eta_n=float(ps.eta_n), k_t=float(ps.k_t),
+                x_t=float(ps.eta_t / ps.eta_n) if ps.eta_n > 0 else 0.0, mu=float(ps.mu))
 
 
 def header(ps: ParameterSet, seed: int, plan: Plan, note: str) -> str:
