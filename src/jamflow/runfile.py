@@ -125,7 +125,7 @@ class RunWriter:
 
     @classmethod
     def create(cls, path: str | Path, attrs: dict[str, Any]) -> RunWriter:
-        h5 = h5py.File(path, "w", libver="latest")
+        h5 = h5py.File(path, "w")
         h5.attrs["format"] = FORMAT
         h5.attrs["format_version"] = FORMAT_VERSION
         h5.attrs["n_frames"] = 0
@@ -140,7 +140,7 @@ class RunWriter:
     def open_append(cls, path: str | Path) -> RunWriter:
         path = Path(path)
         try:
-            h5 = h5py.File(path, "r+", libver="latest")
+            h5 = h5py.File(path, "r+")
         except OSError as exc:
             raise ValueError(f"run file {path} cannot be opened for appending: {exc}") from None
         if h5.attrs.get("format") != FORMAT:

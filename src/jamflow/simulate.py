@@ -212,6 +212,8 @@ def protocol_block(ps: ParameterSet, plan: Plan, first_frame: int, resume_step: 
             skip_upto=-1 if fresh else resume_step,
             frame_dumps=frame_dumps(plan.frame_steps, "*"), step0=0, dt=float(ps.dt),
             end_step=(plan.n_frames - 1) * plan.frame_steps,
+            # the restart command writes only after the first step: frame 0 needs its own
+            restart_zero="write_restart   restarts/frame.0.restart" if fresh else "",
         )
     # quasi-static: the box is at rest while relaxing, so affine damping = absolute damping
     trans, _ = damping_blocks(ps, affine=False)
