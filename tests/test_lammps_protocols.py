@@ -138,7 +138,9 @@ def test_damping_relative_to_streaming_profile(tmp_path, mode):
         scale = rate * fr.box.Ly
         slope = np.polyfit(y, vx, 1)[0]
         if mode == "affine":
-            assert np.abs(vx - stream).max() < 0.02 * scale
+            # disks in a collision deviate a little; the others follow the profile exactly
+            assert np.median(np.abs(vx - stream)) < 1e-3 * scale
+            assert np.abs(vx - stream).max() < 0.1 * scale
             assert slope == pytest.approx(rate, rel=0.02)
         else:
             # a disk that just crossed y = ylo/yhi had its vx shifted by gdot*Ly (remap v) and

@@ -14,6 +14,8 @@ import sys
 #: sub-command name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "analyze": ("jamflow.commands.analyze", "run the rigidity analysis over every frame of a run"),
+    "simulate": ("jamflow.commands.simulate", "run one LAMMPS shear simulation into a run file"),
+    "ingest": ("jamflow.commands.ingest", "read existing LAMMPS dumps into a run file"),
 }
 
 

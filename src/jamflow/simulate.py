@@ -70,8 +70,7 @@ def _seeds(seed: int) -> dict[str, int]:
     """LAMMPS random seeds (positive, < 2^30) derived from the run seed."""
     if not isinstance(seed, int) or seed < 0 or seed > 10_000_000:
         raise ValueError(f"seed must be an integer in 0..10000000, got {seed!r}")
-    base = 7919 * seed + 12345
-    return {"seed_small": base + 1, "seed_large": base + 2, "seed_anneal": base + 3}
+    return {"seed_anneal": 7919 * seed + 12345}
 
 
 def damping_blocks(ps: ParameterSet, affine: bool) -> tuple[str, str]:
@@ -108,12 +107,44 @@ def model_block(ps: ParameterSet, thermo_every: int = 10000) -> str:
     )
 
 
+DATA_FILE = "initial.data"
+
+
 def system_block(ps: ParameterSet, seed: int) -> str:
     return render(
         "system", N=ps.N, d_small=float(ps.d_small), d_large=float(ps.d_large),
-        phi=float(ps.phi), L=float(ps.box_length), n_small=ps.N // 2, n_large=ps.N - ps.N // 2,
-        rho=float(ps.rho), **_seeds(seed),
+        phi=float(ps.phi), rho=float(ps.rho), seed=seed, data_file=DATA_FILE,
     )
+
+
+def initial_data(ps: ParameterSet, seed: int) -> str:
+    """LAMMPS data file of the random insertion: N/2 small then N/2 large disks, uniform in the
+    square box of side ``ps.box_length`` (numpy's default generator seeded with ``seed``)."""
+    import numpy as np
+
+    _seeds(seed)
+    L = ps.box_length
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(0.0, L, size=(ps.N, 2))
+    n1 = ps.N // 2
+    lines = [
+        f"# jamflow {__version__}: random insertion of {ps.N} disks, seed {seed}",
+        "",
+        f"{ps.N} atoms",
+        "2 atom types",
+        "",
+        f"0.0 {L!r} xlo xhi",
+        f"0.0 {L!r} ylo yhi",
+        "-0.5 0.5 zlo zhi",
+        "0.0 0.0 0.0 xy xz yz",
+        "",
+        "Atoms # sphere",
+        "",
+    ]
+    for k in range(ps.N):
+        t, d = (1, ps.d_small) if k < n1 else (2, ps.d_large)
+        lines.append(f"{k + 1} {t} {d!r} {ps.rho!r} {float(xy[k, 0])!r} {float(xy[k, 1])!r} 0.0")
+    return "\n".join(lines) + "\n"
 
 
 def preparation_info(ps: ParameterSet) -> dict[str, Any]:
@@ -474,6 +505,7 @@ def run_simulation(
 
     if start_frame == 0:
         text = fresh_input(ps, seed, plan)
+        (workdir / DATA_FILE).write_text(initial_data(ps, seed))
         input_name = "run.in"
         (workdir / "frames.txt").write_text("")
         writer = RunWriter.create(out, {
@@ -563,6 +595,12 @@ def run_simulation(
         writer.close()
         raise
     writer.set_attrs(lammps_version=lammps_version(workdir))
+    prepared = workdir / "prepared.txt"
+    if start_frame == 0 and prepared.exists():
+        # e.g. "PREPARED energy 1e-17 fnorm 3e-9 press 1e-9": the state the shear starts from
+        words = prepared.read_text().split()
+        info = dict(zip(words[1::2], map(float, words[2::2]), strict=False))
+        writer.set_attrs(preparation_result=info)
     if state["next"] != plan.n_frames:
         writer.set_attrs(status="failed", error=f"LAMMPS finished after {state['next']} of "
                          f"{plan.n_frames} frames")

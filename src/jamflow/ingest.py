@@ -1,0 +1,137 @@
+"""``jamflow ingest``: a user's own LAMMPS dumps -> the per-run HDF5 format.
+
+Input: per-atom ``dump custom`` file(s) and contact ``dump local`` file(s) (one or many snapshots
+per file, file names may be globs). Snapshots are paired by timestep. The expected columns are
+listed in :mod:`jamflow.dumps`; a missing column is an error that names it.
+
+The strain of each frame is ``rate * dt * (step - first step)`` when ``strain_rate`` and ``dt``
+are given, and otherwise the box tilt ``xy / Ly`` with LAMMPS's flips undone
+(:func:`jamflow.dumps.unwrap_strain`).
+"""
+
+from __future__ import annotations
+
+import glob
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from jamflow import __version__
+from jamflow.dumps import DumpBlock, build_frame, read_dump, unwrap_strain
+from jamflow.params import ParameterSet
+from jamflow.runfile import RunWriter
+
+
+def expand(patterns: list[str] | str) -> list[Path]:
+    """Files named by paths or glob patterns, in natural order; a pattern matching nothing is
+    an error naming it."""
+    if isinstance(patterns, str | Path):
+        patterns = [str(patterns)]
+    files: list[Path] = []
+    for pat in patterns:
+        hits = sorted(glob.glob(str(pat)), key=_natural_key)
+        if not hits:
+            raise FileNotFoundError(f"no file matches {pat!r}")
+        files += [Path(h) for h in hits]
+    return files
+
+
+def _natural_key(name: str):
+    import re
+
+    return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)]
+
+
+def _by_timestep(files: list[Path]) -> dict[int, DumpBlock]:
+    out: dict[int, DumpBlock] = {}
+    for f in files:
+        for block in read_dump(f):
+            if block.timestep in out:
+                raise ValueError(f"timestep {block.timestep} appears twice "
+                                 f"({out[block.timestep].path} and {f})")
+            out[block.timestep] = block
+    return out
+
+
+def ingest(
+    atom_files: list[str] | str,
+    contact_files: list[str] | str,
+    out: str | Path,
+    params: ParameterSet | None = None,
+    rho: float | None = None,
+    strain_rate: float | None = None,
+    dt: float | None = None,
+    colmap: dict[str, str] | None = None,
+    input_file: str | Path | None = None,
+    overwrite: bool = False,
+    progress: bool = True,
+) -> Path:
+    """Convert the dumps into a run file at ``out``; return its path."""
+    out = Path(out)
+    if out.exists() and not overwrite:
+        raise ValueError(f"{out} exists (pass overwrite=True / --overwrite to replace it)")
+    if (strain_rate is None) != (dt is None):
+        raise ValueError("give both strain_rate and dt, or neither (then the tilt is used)")
+    if rho is None:
+        rho = params.rho if params is not None else 1.0
+    atoms = _by_timestep(expand(atom_files))
+    contacts = _by_timestep(expand(contact_files))
+    steps = sorted(atoms)
+    missing = [s for s in steps if s not in contacts]
+    if missing:
+        raise ValueError(f"timestep(s) {missing[:5]} of the per-atom dumps have no contact "
+                         "snapshot in the local dumps")
+    if not steps:
+        raise ValueError("the per-atom dumps hold no snapshot")
+    if strain_rate is not None:
+        strains = strain_rate * dt * (np.array(steps, dtype=float) - steps[0])
+        how = f"strain_rate * dt * (step - {steps[0]}) with rate {strain_rate!r}, dt {dt!r}"
+    else:
+        boxes = [atoms[s].box for s in steps]
+        strains = unwrap_strain(np.array([b.xy for b in boxes]), np.array([b.Lx for b in boxes]),
+                                np.array([b.Ly for b in boxes]))
+        how = "box tilt xy/Ly with flips undone"
+    input_text = Path(input_file).read_text() if input_file else ""
+    attrs: dict[str, Any] = {
+        "params": params.to_dict() if params is not None else {},
+        "set_name": params.name if params is not None else "",
+        "protocol": "ingested",
+        "rate": float(strain_rate or 0.0),
+        "seed": -1,
+        "strain_max": float(strains[-1]),
+        "frame_interval": float(np.diff(strains).mean()) if len(steps) > 1 else 0.0,
+        "frame_steps": 0,
+        "n_frames_target": len(steps),
+        "strain_from": how,
+        "sources": [str(p) for p in expand(atom_files) + expand(contact_files)],
+        "preparation": {"method": "unknown (ingested from LAMMPS dumps)"},
+        "jamflow_version": __version__,
+        "lammps_version": "unknown (ingested)",
+        "lammps_input": input_text,
+        "lammps_resume_inputs": [],
+    }
+    tmp = out.with_name(out.name + ".partial")
+    with RunWriter.create(tmp, attrs) as writer:
+        for k, step in enumerate(steps):
+            frame = build_frame(atoms[step], contacts[step], k, strains[k], rho=rho,
+                                colmap=colmap, meta={"step": step})
+            a = frame.arrays
+            # no LAMMPS pressure in a dump: store the contact virial, -(1/A) sum b_a f_b
+            fvec = -a["fn"][:, None] * _unit(a["branch"]) + a["ft"]
+            w = np.einsum("ca,cb->ab", a["branch"], fvec) / frame.box.area
+            frame.meta.update(pxx_virial=-w[0, 0], pyy_virial=-w[1, 1], pxy_virial=-w[0, 1],
+                              pressure_source="contacts", relax_steps=-1, converged=None,
+                              n_contacts=int(a["ci"].size))
+            writer.append(frame)
+            if progress:
+                print(f"[{out}] frame {k + 1}/{len(steps)} step {step}", file=sys.stderr)
+        writer.set_attrs(status="complete")
+    tmp.replace(out)  # only a finished conversion carries the requested name
+    return out
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    d = np.linalg.norm(v, axis=1)
+    return v / np.where(d > 0, d, 1.0)[:, None]
