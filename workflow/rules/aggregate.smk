@@ -19,6 +19,8 @@ rule aggregate:
     resources:
         mem_mb=2000,
         runtime=30,
+    conda:
+        "../../envs/jamflow.yaml"
     shell:
         "jamflow aggregate {input} {params.bins} --out {output.binned}"
         " --frames-out {output.frames} > {log} 2>&1"

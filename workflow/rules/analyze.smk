@@ -19,5 +19,7 @@ rule analyze:
         runtime=lambda w, attempt: 30 * attempt,
     group:
         "analysis"
+    conda:
+        "../../envs/jamflow.yaml"
     shell:
         "jamflow analyze {input} --out {output} {params.args} --no-progress > {log} 2>&1"

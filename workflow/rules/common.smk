@@ -57,3 +57,31 @@ def figure_files():
 
 
 FIGURES = ("fig1b", "fig2", "fig3", "fig4", "fig5", "fig6", "packing")
+
+
+def sample_run():
+    """The run whose frame Fig. 1b and the packing picture draw."""
+    name = config["figures"].get("sample_entry")
+    runs = CAMPAIGN.runs(name) if name else (
+        [r for r in CAMPAIGN.runs() if r.protocol == "quasistatic"] or CAMPAIGN.runs())
+    if not runs:
+        raise WorkflowError(f"figures.sample_entry: no runs in entry {name!r}")
+    return runs[0]
+
+
+def figure_args(wildcards):
+    f = config["figures"]
+    return {
+        "fig2": f"--mu {f['fig2_mu']}",
+        "fig3": f"--mu {f['fig3_mu']}",
+        "fig4": f"--mu {f['fig4_mu']}",
+        "fig6": f"--mu-a {f['fig6_mu_a']} --mu-b {f['fig6_mu_b']}",
+    }[wildcards.fig]
+
+
+def write_parameters(path, log_path, entry):
+    """The resolved parameter set of an entry, readable by `jamflow simulate --sets-file`."""
+    with open(path, "w") as fh:
+        json.dump({entry: CAMPAIGN.entry(entry).parameters}, fh, indent=1, sort_keys=True)
+    with open(log_path, "w") as fh:
+        print(f"parameters of {entry} -> {path}", file=fh)

@@ -1,26 +1,6 @@
 # Stage 5: the SI figures from the aggregated tables, and per-run diagnostics.
 
 
-def sample_run():
-    """The run whose frame Fig. 1b and the packing picture draw."""
-    name = config["figures"].get("sample_entry")
-    runs = CAMPAIGN.runs(name) if name else (
-        [r for r in CAMPAIGN.runs() if r.protocol == "quasistatic"] or CAMPAIGN.runs())
-    if not runs:
-        raise WorkflowError(f"figures.sample_entry: no runs in entry {name!r}")
-    return runs[0]
-
-
-def figure_args(wildcards):
-    f = config["figures"]
-    return {
-        "fig2": f"--mu {f['fig2_mu']}",
-        "fig3": f"--mu {f['fig3_mu']}",
-        "fig4": f"--mu {f['fig4_mu']}",
-        "fig6": f"--mu-a {f['fig6_mu_a']} --mu-b {f['fig6_mu_b']}",
-    }[wildcards.fig]
-
-
 rule figure_binned:
     input:
         "results/aggregate/binned.csv",
@@ -38,6 +18,8 @@ rule figure_binned:
     resources:
         mem_mb=1000,
         runtime=10,
+    conda:
+        "../../envs/jamflow.yaml"
     shell:
         "jamflow figures {wildcards.fig} --aggregate {input} {params.args}"
         " --out {params.stem} > {log} 2>&1"
@@ -58,6 +40,8 @@ rule figure_epsilon:
     resources:
         mem_mb=1000,
         runtime=10,
+    conda:
+        "../../envs/jamflow.yaml"
     shell:
         "jamflow figures fig5 --frames {input} {params.args} --out results/figures/fig5"
         " > {log} 2>&1"
@@ -80,6 +64,8 @@ rule figure_frame:
     resources:
         mem_mb=2000,
         runtime=10,
+    conda:
+        "../../envs/jamflow.yaml"
     shell:
         "jamflow figures {wildcards.fig} --run {input} --frame {params.frame}"
         " {params.analysis} --out results/figures/{wildcards.fig} > {log} 2>&1"
@@ -104,5 +90,7 @@ rule diagnostics:
         runtime=10,
     group:
         "analysis"
+    conda:
+        "../../envs/jamflow.yaml"
     shell:
         "jamflow figures diagnostics --frames {input} --out {params.stem} > {log} 2>&1"

@@ -11,12 +11,9 @@ rule parameters:
         "logs/{entry}/parameters.log",
     localrule: True
     run:
-        # the resolved set, readable by `jamflow simulate --sets-file`; it changes (and so
-        # reruns this entry's simulations) only when the entry's physics changes
-        with open(output[0], "w") as fh:
-            json.dump({wildcards.entry: params.parameters}, fh, indent=1, sort_keys=True)
-        with open(log[0], "w") as fh:
-            print(f"parameters of {wildcards.entry} -> {output[0]}", file=fh)
+        # params.parameters makes Snakemake rerun this (and so the entry's simulations) only
+        # when the entry's physics changes
+        write_parameters(output[0], log[0], wildcards.entry)
 
 
 rule prepare:
@@ -32,6 +29,8 @@ rule prepare:
     resources:
         mem_mb=1000,
         runtime=lambda w, attempt: 10 * attempt,
+    conda:
+        "../../envs/jamflow.yaml"
     shell:
         "jamflow prepare --set {wildcards.entry} --sets-file {input} --seed {wildcards.seed}"
         " --out {output} > {log} 2>&1"

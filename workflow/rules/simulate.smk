@@ -25,6 +25,8 @@ rule simulate:
         mpi="",
         mem_mb=lambda w: 500 + entry_of(w).parameters["N"] // 10,
         runtime=simulate_runtime,
+    conda:
+        "../../envs/jamflow.yaml"
     shell:
         "jamflow simulate --set {wildcards.entry} --sets-file {input.parameters}"
         " --packing {input.packing} --seed {wildcards.seed} --protocol {wildcards.protocol}"

@@ -8,7 +8,7 @@ type: object
 additionalProperties: false
 properties:
   seeds:
-    description: Seeds of the initial packings; every campaign entry runs each seed unless it lists its own.
+    description: "Seeds of the initial packings; every campaign entry runs each seed unless it lists its own."
     type: array
     items: {type: integer, minimum: 0}
     default: [1, 2]
@@ -22,7 +22,7 @@ properties:
     additionalProperties:
       type: object
   campaign:
-    description: The campaign entries. The entry name is the directory under results/.
+    description: "The campaign entries. The entry name is the directory under results/."
     type: object
     default: {}
     additionalProperties:
@@ -31,100 +31,100 @@ properties:
       required: [protocol]
       properties:
         set:
-          description: Parameter set (I, II, III, IV, F0 or one from 'sets'); defaults to the entry name.
+          description: "Parameter set (I, II, III, IV, F0 or one from 'sets'); defaults to the entry name."
           type: string
         protocol:
-          description: finite_rate (Lees-Edwards at constant shear rate) or quasistatic (strain step, relax, frame).
+          description: "finite_rate (Lees-Edwards at constant shear rate) or quasistatic (strain step, relax, frame)."
           type: string
           enum: [finite_rate, quasistatic]
           default: quasistatic
         rates:
-          description: Shear rates (1/time unit) of a finite_rate entry, each a separate run per seed.
+          description: "Shear rates (1/time unit) of a finite_rate entry, each a separate run per seed."
           type: array
           items: {type: number, exclusiveMinimum: 0}
           default: []
         N:
-          description: Number of disks, overriding the set's N (Table I sizes are large; a laptop wants ~256).
+          description: "Number of disks, overriding the set's N (Table I sizes are large; a laptop wants ~256)."
           type: integer
           minimum: 2
         strain_max:
-          description: Final shear strain of each run.
+          description: "Final shear strain of each run."
           type: number
           exclusiveMinimum: 0
           default: 0.3
         frame_interval:
-          description: Strain between frames (quasi-static strain step); defaults to the set's delta_gamma.
+          description: "Strain between frames (quasi-static strain step); defaults to the set's delta_gamma."
           type: number
           exclusiveMinimum: 0
         overrides:
-          description: Any other field of the parameter set, e.g. {phi: 0.82, eta: 0.5}.
+          description: "Any other field of the parameter set, e.g. {phi: 0.82, eta: 0.5}."
           type: object
           default: {}
         seeds:
-          description: Seeds for this entry only (default the global 'seeds').
+          description: "Seeds for this entry only (default the global 'seeds')."
           type: array
           items: {type: integer, minimum: 0}
         ranks:
-          description: MPI ranks of each LAMMPS run of this entry (the launcher comes from the profile).
+          description: "MPI ranks of each LAMMPS run of this entry (the launcher comes from the profile)."
           type: integer
           minimum: 1
           default: 1
         analysis:
-          description: Overrides of the global 'analysis' settings for this entry.
+          description: "Overrides of the global 'analysis' settings for this entry."
           type: object
           default: {}
         epsilon_scan:
-          description: Extra mobilization thresholds to analyse (default the global epsilon_scan for quasistatic entries, none otherwise).
+          description: "Extra mobilization thresholds to analyse (default the global epsilon_scan for quasistatic entries, none otherwise)."
           type: array
           items: {type: number, minimum: 0}
   analysis:
-    description: Per-frame rigidity analysis settings; their values name the analysis directory, so changing them never reruns a simulation.
+    description: "Per-frame rigidity analysis settings; their values name the analysis directory, so changing them never reruns a simulation."
     type: object
     additionalProperties: false
     default: {}
     properties:
       epsilon:
-        description: Mobilization threshold, mobilized when |f_t|/|f_n| > mu - epsilon. null takes the SI's 1e-12 (mu = 1) or 1e-8 (mu = 0.1).
+        description: "Mobilization threshold, mobilized when |f_t|/|f_n| > mu - epsilon. null takes the SI's 1e-12 (mu = 1) or 1e-8 (mu = 0.1)."
         type: [number, "null"]
         minimum: 0
         default: null
       weak_as_sliding:
-        description: Also count contacts with |f_n| < 1e-7 as sliding (SI section V.B).
+        description: "Also count contacts with |f_n| < 1e-7 as sliding (SI section V.B)."
         type: boolean
         default: false
       contacts:
-        description: Which contacts count for rattlers, Z and the graph. geometric = every touching pair; force = only |f| >= 1e-7.
+        description: "Which contacts count for rattlers, Z and the graph. geometric = every touching pair; force = only |f| >= 1e-7."
         type: string
         enum: [geometric, force]
         default: geometric
       k:
-        description: Pebbles per particle; null picks 3 with friction, 2 without.
+        description: "Pebbles per particle; null picks 3 with friction, 2 without."
         type: [integer, "null"]
         minimum: 1
         default: null
       l:
-        description: Trivial motions; null picks 2 (periodic box). (3, 3) is Henkes et al. 2016.
+        description: "Trivial motions; null picks 2 (periodic box). (3, 3) is Henkes et al. 2016."
         type: [integer, "null"]
         minimum: 0
         default: null
       epsilon_scan:
-        description: Extra epsilons analysed on every quasistatic entry (SI Fig. 5 uses 1e-3, 1e-6, 1e-8).
+        description: "Extra epsilons analysed on every quasistatic entry (SI Fig. 5 uses 1e-3, 1e-6, 1e-8)."
         type: array
         items: {type: number, minimum: 0}
         default: [1.0e-3, 1.0e-6, 1.0e-8]
   aggregate:
-    description: Binning of per-frame numbers across seeds.
+    description: "Binning of per-frame numbers across seeds."
     type: object
     additionalProperties: false
     default: {}
     properties:
       bin_widths:
-        description: Bin width per binning variable (Z_mu, Z_NR, Z, strain).
+        description: "Bin width per binning variable (Z_mu, Z_NR, Z, strain)."
         type: object
         additionalProperties: {type: number, exclusiveMinimum: 0}
         default: {Z_mu: 0.1, Z_NR: 0.1, Z: 0.1, strain: 0.01}
   figures:
-    description: Which runs the single-sample figures draw.
+    description: "Which runs the single-sample figures draw."
     type: object
     additionalProperties: false
     default: {}
@@ -137,10 +137,10 @@ properties:
       fig6_mu_a: {description: Friction of Fig. 6 panel (a) (frictionless)., type: number, default: 0.0}
       fig6_mu_b: {description: Friction of Fig. 6 panel (b)., type: number, default: 1.0}
       sample_entry:
-        description: Campaign entry whose last frame Fig. 1b and the packing picture draw (default the first quasistatic entry).
+        description: "Campaign entry whose last frame Fig. 1b and the packing picture draw (default the first quasistatic entry)."
         type: [string, "null"]
         default: null
       sample_frame:
-        description: Frame index for Fig. 1b and the packing picture (negative counts from the end).
+        description: "Frame index for Fig. 1b and the packing picture (negative counts from the end)."
         type: integer
         default: -1
