@@ -147,3 +147,34 @@ def test_damping_relative_to_streaming_profile(tmp_path, mode):
             # is still being damped back to rest, so judge the bulk by the median
             assert np.median(np.abs(vx)) < 0.02 * scale
             assert abs(slope) < 0.2 * rate
+
+
+def test_two_mpi_ranks_through_the_launcher(tmp_path):
+    # the workflow passes --ranks/--mpi-launcher; the pip mpich's mpirun sits in the venv
+    out = tmp_path / "mpi.h5"
+    run_simulation("I", seed=5, protocol="finite_rate", rate=1e-2, strain_max=0.02,
+                   frame_interval=0.01, out=out, overrides=SMALL, ranks=2,
+                   mpi_launcher="mpirun", progress=False)
+    log = (tmp_path / "mpi.lammps" / "lammps.out").read_text()
+    assert "2 by 1 by 1 MPI processor grid" in log
+    with open_run(out) as run:
+        _check_frames(run, run.attrs["params"], 3, 0.01)
+        # contacts split over two ranks are each listed once
+        for fr in run:
+            pairs = set(zip(fr["ci"].tolist(), fr["cj"].tolist(), strict=True))
+            assert len(pairs) == fr["ci"].size
+            assert not pairs & {(j, i) for i, j in pairs}
+
+
+def test_launcher_command_forms():
+    from jamflow.simulate import lammps_command
+
+    assert lammps_command("run.in", 1, lmp="lmp")[:3] == ["lmp", "-in", "run.in"]
+    cmd = lammps_command("run.in", 4, "mpirun --bind-to none", lmp="lmp")
+    assert cmd[1:5] == ["--bind-to", "none", "-np", "4"] and cmd[5] == "lmp"
+    cmd = lammps_command("run.in", 3, "mpirun -n {ranks} --verbose", lmp="lmp")
+    assert cmd[1:5] == ["-n", "3", "--verbose", "lmp"]
+    with pytest.raises(ValueError, match="ranks"):
+        lammps_command("run.in", 0, lmp="lmp")
+    with pytest.raises(FileNotFoundError, match="no-such-launcher"):
+        lammps_command("run.in", 2, "no-such-launcher", lmp="lmp")

@@ -369,7 +369,7 @@ def lammps_version(workdir: Path) -> str:
 
 
 def run_lammps(input_text: str, input_name: str, workdir: Path, label: str, ranks: int = 1,
-               mpi_launcher: str = "mpirun", on_poll=None, poll_interval: float = 0.1,
+               mpi_launcher: str = "mpirun", on_poll=None, poll_interval: float = 0.05,
                lmp: str | None = None) -> None:
     """Write ``input_text`` to ``workdir/input_name`` and run LAMMPS on it there.
 

@@ -1,0 +1,99 @@
+"""Speed of the simulation layer: LAMMPS atom-steps per second, and jamflow's overhead.
+
+For each N, a finite-rate run of Table I set I (phi = 0.81, mu = 1) is made with jamflow; its
+LAMMPS log gives the shear loop's atom-steps per second. Then the same rendered input is rerun
+with bare ``lmp -in run.in`` in a copy of the work directory, and the ratio of jamflow's wall
+time (LAMMPS + converting every frame to HDF5) to the bare wall time is printed.
+
+    python benchmarks/bench_simulate.py                # N = 256 .. 16384, about a minute
+    python benchmarks/bench_simulate.py --sizes 1024 --atom-steps 5e7
+
+Keep the machine otherwise idle: both timings are wall-clock times.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from jamflow.simulate import find_lmp, run_simulation, workdir_for
+
+
+def loop_rate(log: Path) -> tuple[float, int, int, float]:
+    """(seconds, steps, atoms, pair seconds) of the last run in a LAMMPS log (the shear run)."""
+    text = log.read_text()
+    pat = re.compile(r"Loop time of ([\d.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms")
+    hits = list(pat.finditer(text))
+    if not hits:
+        raise RuntimeError(f"no 'Loop time' line in {log}")
+    last = hits[-1]
+    pair = re.search(r"^Pair\s+\|\s+([\d.eE+-]+)", text[last.end():], re.M)
+    return (float(last.group(1)), int(last.group(2)), int(last.group(3)),
+            float(pair.group(1)) if pair else float("nan"))
+
+
+def bench(n: int, atom_steps: float, frame_steps: int, root: Path, ranks: int) -> dict:
+    rate = 5e-4
+    dt = 0.002
+    steps = max(frame_steps, int(round(atom_steps / n / frame_steps)) * frame_steps)
+    strain = steps * rate * dt
+    out = root / f"n{n}.h5"
+    # cheap preparation: one FIRE pass, no anneal (the benchmark is about shearing)
+    over = {"N": n, "prep_anneal_steps": 0, "prep_max_iter": 2000}
+    t0 = time.perf_counter()
+    run_simulation("I", seed=1, protocol="finite_rate", rate=rate, strain_max=strain,
+                   frame_interval=frame_steps * rate * dt, out=out, overrides=over,
+                   progress=False, ranks=ranks)
+    t_jamflow = time.perf_counter() - t0
+    wd = workdir_for(out)
+    loop_t, loop_steps, atoms, pair_t = loop_rate(wd / "log.lammps")
+    # the same input with bare lmp, in a clean copy of the work directory
+    bare = root / f"bare{n}"
+    bare.mkdir()
+    shutil.copy(wd / "run.in", bare / "run.in")
+    shutil.copy(wd / "initial.data", bare / "initial.data")
+    (bare / "frames").mkdir()
+    (bare / "restarts").mkdir()
+    cmd = [find_lmp(), "-in", "run.in", "-log", "log.lammps", "-nocite", "-screen", "none"]
+    if ranks > 1:
+        cmd = [str(Path(sys.executable).with_name("mpirun")), "-np", str(ranks)] + cmd
+    t0 = time.perf_counter()
+    subprocess.run(cmd, cwd=bare, check=True, stdout=subprocess.DEVNULL)
+    t_bare = time.perf_counter() - t0
+    frames = steps // frame_steps + 1
+    return dict(N=n, steps=loop_steps, frames=frames, loop_s=loop_t,
+                rate=atoms * loop_steps / loop_t, pair_rate=atoms * loop_steps / pair_t,
+                jamflow_s=t_jamflow, bare_s=t_bare,
+                ratio=t_jamflow / t_bare)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[256, 1024, 4096, 16384])
+    ap.add_argument("--atom-steps", type=float, default=2e7,
+                    help="atom-steps of shear per size (default 2e7)")
+    ap.add_argument("--frame-steps", type=int, default=200,
+                    help="MD steps between frames (default 200)")
+    ap.add_argument("--ranks", type=int, default=1)
+    args = ap.parse_args(argv)
+    print("atom-steps/s: the whole shear loop (contacts, damping, integration, dumps) and the")
+    print("pair style alone; ratio = jamflow wall time / bare lmp wall time of the same input")
+    print(f"{'N':>6} {'steps':>6} {'frames':>6} {'atom-steps/s':>13} {'pair only':>10} "
+          f"{'jamflow s':>9} {'bare lmp s':>10} {'ratio':>6}")
+    with tempfile.TemporaryDirectory(prefix="jamflow-bench-") as tmp:
+        for n in args.sizes:
+            r = bench(n, args.atom_steps, args.frame_steps, Path(tmp), args.ranks)
+            print(f"{r['N']:>6} {r['steps']:>6} {r['frames']:>6} {r['rate']:>13.3e} "
+                  f"{r['pair_rate']:>10.3e} "
+                  f"{r['jamflow_s']:>9.2f} {r['bare_s']:>10.2f} {r['ratio']:>6.3f}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
