@@ -97,3 +97,20 @@ def test_resume_refuses_a_different_run(tmp_path):
     run_simulation("I", strain_max=3e-3, out=out, resume=True, **KW)
     with open_run(out) as run:
         assert len(run) == 4 and run.complete
+
+
+def test_quasistatic_resume_continues_the_same_trajectory(tmp_path):
+    # in the quasi-static loop the state after a frame is fully set by positions, spins and
+    # tangential history (velocities are reset by the next strain step), so a restart at a
+    # frame boundary reproduces the uninterrupted run to round-off
+    kw = dict(seed=4, protocol="quasistatic", N=32, progress=False,
+              overrides={"phi": 0.75, "prep_anneal_steps": 200, "qs_max_steps": 50000})
+    whole, split = tmp_path / "whole.h5", tmp_path / "split.h5"
+    run_simulation("II", strain_max=0.004, out=whole, **kw)
+    run_simulation("II", strain_max=0.002, out=split, **kw)
+    run_simulation("II", strain_max=0.004, out=split, resume=True, **kw)
+    with open_run(whole) as a, open_run(split) as b:
+        assert len(a) == len(b) == 5
+        for fa, fb in zip(a, b, strict=True):
+            assert fa.meta["relax_steps"] == fb.meta["relax_steps"]
+            _assert_same(fa, fb, atol=1e-12)
