@@ -201,8 +201,8 @@ def make_plan(ps: ParameterSet, protocol: str, strain_max: float, rate: float | 
               frame_interval: float | None = None) -> Plan:
     if protocol not in PROTOCOLS:
         raise ValueError(f"protocol must be one of {', '.join(PROTOCOLS)}, got {protocol!r}")
-    if not strain_max > 0:
-        raise ValueError(f"strain_max must be positive, got {strain_max!r}")
+    if not strain_max >= 0:
+        raise ValueError(f"strain_max must be >= 0, got {strain_max!r}")
     interval = ps.delta_gamma if frame_interval is None else float(frame_interval)
     if not interval > 0:
         raise ValueError(f"frame_interval must be positive, got {frame_interval!r}")
