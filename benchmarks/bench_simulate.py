@@ -38,7 +38,8 @@ def loop_rate(log: Path) -> tuple[float, int, int, float]:
             float(pair.group(1)) if pair else float("nan"))
 
 
-def bench(n: int, atom_steps: float, frame_steps: int, root: Path, ranks: int) -> dict:
+def bench(n: int, atom_steps: float, frame_steps: int, root: Path, ranks: int,
+          repeat: int = 1) -> dict:
     rate = 5e-4
     dt = 0.002
     steps = max(frame_steps, int(round(atom_steps / n / frame_steps)) * frame_steps)
@@ -46,11 +47,13 @@ def bench(n: int, atom_steps: float, frame_steps: int, root: Path, ranks: int) -
     out = root / f"n{n}.h5"
     # cheap preparation: one FIRE pass, no anneal (the benchmark is about shearing)
     over = {"N": n, "prep_anneal_steps": 0, "prep_max_iter": 2000}
-    t0 = time.perf_counter()
-    run_simulation("I", seed=1, protocol="finite_rate", rate=rate, strain_max=strain,
-                   frame_interval=frame_steps * rate * dt, out=out, overrides=over,
-                   progress=False, ranks=ranks)
-    t_jamflow = time.perf_counter() - t0
+    t_jamflow = float("inf")
+    for _ in range(repeat):  # the best of `repeat` runs: the machine may be shared
+        t0 = time.perf_counter()
+        run_simulation("I", seed=1, protocol="finite_rate", rate=rate, strain_max=strain,
+                       frame_interval=frame_steps * rate * dt, out=out, overrides=over,
+                       progress=False, ranks=ranks, overwrite=True)
+        t_jamflow = min(t_jamflow, time.perf_counter() - t0)
     wd = workdir_for(out)
     loop_t, loop_steps, atoms, pair_t = loop_rate(wd / "log.lammps")
     # the same input with bare lmp, in a clean copy of the work directory
@@ -63,9 +66,11 @@ def bench(n: int, atom_steps: float, frame_steps: int, root: Path, ranks: int) -
     cmd = [find_lmp(), "-in", "run.in", "-log", "log.lammps", "-nocite", "-screen", "none"]
     if ranks > 1:
         cmd = [str(Path(sys.executable).with_name("mpirun")), "-np", str(ranks)] + cmd
-    t0 = time.perf_counter()
-    subprocess.run(cmd, cwd=bare, check=True, stdout=subprocess.DEVNULL)
-    t_bare = time.perf_counter() - t0
+    t_bare = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, cwd=bare, check=True, stdout=subprocess.DEVNULL)
+        t_bare = min(t_bare, time.perf_counter() - t0)
     frames = steps // frame_steps + 1
     return dict(N=n, steps=loop_steps, frames=frames, loop_s=loop_t,
                 rate=atoms * loop_steps / loop_t, pair_rate=atoms * loop_steps / pair_t,
@@ -81,6 +86,7 @@ def main(argv=None) -> int:
     ap.add_argument("--frame-steps", type=int, default=200,
                     help="MD steps between frames (default 200)")
     ap.add_argument("--ranks", type=int, default=1)
+    ap.add_argument("--repeat", type=int, default=1, help="report the best of this many runs")
     args = ap.parse_args(argv)
     print("atom-steps/s: the whole shear loop (contacts, damping, integration, dumps) and the")
     print("pair style alone; ratio = jamflow wall time / bare lmp wall time of the same input")
@@ -88,7 +94,7 @@ def main(argv=None) -> int:
           f"{'jamflow s':>9} {'bare lmp s':>10} {'ratio':>6}")
     with tempfile.TemporaryDirectory(prefix="jamflow-bench-") as tmp:
         for n in args.sizes:
-            r = bench(n, args.atom_steps, args.frame_steps, Path(tmp), args.ranks)
+            r = bench(n, args.atom_steps, args.frame_steps, Path(tmp), args.ranks, args.repeat)
             print(f"{r['N']:>6} {r['steps']:>6} {r['frames']:>6} {r['rate']:>13.3e} "
                   f"{r['pair_rate']:>10.3e} "
                   f"{r['jamflow_s']:>9.2f} {r['bare_s']:>10.2f} {r['ratio']:>6.3f}", flush=True)

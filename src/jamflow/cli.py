@@ -28,7 +28,6 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (module_name, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         p.set_defaults(_module=module_name)
-        p.add_argument  # the module fills in its own arguments below
         importlib.import_module(module_name).add_arguments(p)
     return parser
 

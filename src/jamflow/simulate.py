@@ -591,7 +591,11 @@ def run_simulation(
         writer.set_attrs(status="failed", error=str(exc))
         writer.close()
         raise
-    except BaseException:
+    except BaseException as exc:
+        # e.g. a dump that cannot be read, or Ctrl-C: the stored frames stay valid, the run
+        # is not complete
+        status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
+        writer.set_attrs(status=status, error=f"{type(exc).__name__}: {exc}")
         writer.close()
         raise
     writer.set_attrs(lammps_version=lammps_version(workdir))
