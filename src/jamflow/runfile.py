@@ -6,18 +6,19 @@ Layout (``format = "jamflow-run"``, ``format_version = 1``)::
                            attributes (parameter set as JSON, protocol, rate, seed, versions,
                            LAMMPS input text, preparation protocol, ...)
     /frames/000000/        attrs: index, strain, step, Lx, Ly, xy, xlo, ylo, meta (JSON)
-        id, type           (N,) int64      particles sorted by LAMMPS id
-        radius, mass       (N,) float64
-        pos, image         (N, 2) float64 / int64   wrapped positions and image flags
-        vel                (N, 2)
-        omega, torque      (N,)            angular velocity and torque about z
-        force              (N, 2)          LAMMPS per-atom force (all forces, incl. damping)
-        ci, cj             (C,) int64      contact particle indices (rows of the arrays above)
-        fn                 (C,)            normal force on i, >0 repulsive (may be <0 in a
-                                           fast-separating damped contact)
-        ft                 (C, 2)          tangential force vector on i
-        branch             (C, 2)          vector from i to the touching image of j
-        shift              (C, 2) int64    image of j that touches i (network.py convention)
+        particles_f        (N, 10) float64  columns radius mass x y vx vy omega fx fy torque
+        particles_i        (N, 4) int64     columns id type ix iy
+        contacts_f         (C, 5) float64   columns fn ftx fty bx by
+        contacts_i         (C, 4) int64     columns ci cj sx sy
+                           (each dataset's ``columns`` attribute names its columns)
+
+    Particles are sorted by LAMMPS id; x, y are wrapped positions and ix, iy image flags;
+    fx, fy and torque are LAMMPS's per-atom totals (contacts *and* global damping). For each
+    contact, ci and cj are particle rows, fn is the normal force on ci (> 0 repulsive; < 0 only
+    in a fast-separating damped contact), (ftx, fty) the tangential force on ci, (bx, by) the
+    branch vector from ci to the touching image of cj and (sx, sy) that image
+    (network.py convention). :meth:`Frame.__getitem__` gives them back as the arrays
+    ``id type radius mass pos image vel omega force torque ci cj fn ft branch shift``.
 
 Frames are appended only when complete: the group is written, then ``n_frames`` is raised and
 the file flushed. A reader sees exactly ``n_frames`` frames; a group beyond that is debris of an
@@ -44,7 +45,37 @@ FORMAT_VERSION = 1
 PARTICLE_FIELDS = ("id", "type", "radius", "mass", "pos", "image", "vel", "omega", "force",
                    "torque")
 CONTACT_FIELDS = ("ci", "cj", "fn", "ft", "branch", "shift")
-_INT_FIELDS = {"id", "type", "image", "ci", "cj", "shift"}
+#: dataset -> (dtype, [(array name, number of columns)]); few datasets keep appends cheap
+_LAYOUT = {
+    "particles_f": (np.float64, [("radius", 1), ("mass", 1), ("pos", 2), ("vel", 2),
+                                 ("omega", 1), ("force", 2), ("torque", 1)]),
+    "particles_i": (np.int64, [("id", 1), ("type", 1), ("image", 2)]),
+    "contacts_f": (np.float64, [("fn", 1), ("ft", 2), ("branch", 2)]),
+    "contacts_i": (np.int64, [("ci", 1), ("cj", 1), ("shift", 2)]),
+}
+_COLUMNS = {
+    "particles_f": ["radius", "mass", "x", "y", "vx", "vy", "omega", "fx", "fy", "torque"],
+    "particles_i": ["id", "type", "ix", "iy"],
+    "contacts_f": ["fn", "ftx", "fty", "bx", "by"],
+    "contacts_i": ["ci", "cj", "sx", "sy"],
+}
+
+
+def _pack(arrays: dict[str, np.ndarray], dataset: str) -> np.ndarray:
+    dtype, parts = _LAYOUT[dataset]
+    cols = [np.asarray(arrays[name], dtype=dtype).reshape(-1, width) for name, width in parts]
+    return np.concatenate(cols, axis=1) if cols[0].shape[0] else np.zeros((0, sum(
+        w for _, w in parts)), dtype=dtype)
+
+
+def _unpack(data: np.ndarray, dataset: str) -> dict[str, np.ndarray]:
+    out = {}
+    col = 0
+    for name, width in _LAYOUT[dataset][1]:
+        block = data[:, col : col + width]
+        out[name] = np.ascontiguousarray(block[:, 0] if width == 1 else block)
+        col += width
+    return out
 
 
 @dataclass
@@ -170,10 +201,9 @@ class RunWriter:
         if name in frames:  # debris of an interrupted write: never counted, so replace it
             del frames[name]
         g = frames.create_group(name)
-        for key in PARTICLE_FIELDS + CONTACT_FIELDS:
-            arr = np.asarray(frame.arrays[key])
-            arr = arr.astype(np.int64 if key in _INT_FIELDS else np.float64, copy=False)
-            g.create_dataset(key, data=arr)
+        for dataset in _LAYOUT:
+            ds = g.create_dataset(dataset, data=_pack(frame.arrays, dataset))
+            ds.attrs["columns"] = " ".join(_COLUMNS[dataset])
         g.attrs["index"] = k
         g.attrs["strain"] = float(frame.strain)
         g.attrs["step"] = int(frame.step)
@@ -247,7 +277,9 @@ class RunReader:
         if not 0 <= k < self._n:
             raise IndexError(f"{self.path}: frame {k} out of range (run has {self._n} frames)")
         g = self.h5["frames"][f"{k:06d}"]
-        arrays = {key: g[key][()] for key in g.keys()}
+        arrays: dict[str, np.ndarray] = {}
+        for dataset in _LAYOUT:
+            arrays.update(_unpack(g[dataset][()], dataset))
         box = Box(float(g.attrs["Lx"]), float(g.attrs["Ly"]), float(g.attrs["xy"]))
         meta = json.loads(g.attrs["meta"])
         origin = (float(g.attrs["xlo"]), float(g.attrs["ylo"]))
