@@ -5,12 +5,12 @@ Layout (``format = "jamflow-run"``, ``format_version = 1``)::
     /                      attrs: format, format_version, n_frames, status, and the run
                            attributes (parameter set as JSON, protocol, rate, seed, versions,
                            LAMMPS input text, preparation protocol, ...)
-    /frames/000000/        attrs: index, strain, step, Lx, Ly, xy, xlo, ylo, meta (JSON)
+    /frames/000000/        attrs: index, strain, step, box = [Lx, Ly, xy, xlo, ylo], meta (JSON)
         particles_f        (N, 10) float64  columns radius mass x y vx vy omega fx fy torque
         particles_i        (N, 4) int64     columns id type ix iy
         contacts_f         (C, 5) float64   columns fn ftx fty bx by
         contacts_i         (C, 4) int64     columns ci cj sx sy
-                           (each dataset's ``columns`` attribute names its columns)
+                           (the root attribute ``frame_layout`` names the columns)
 
     Particles are sorted by LAMMPS id; x, y are wrapped positions and ix, iy image flags;
     fx, fy and torque are LAMMPS's per-atom totals (contacts *and* global damping). For each
@@ -159,6 +159,7 @@ class RunWriter:
         h5 = h5py.File(path, "w")
         h5.attrs["format"] = FORMAT
         h5.attrs["format_version"] = FORMAT_VERSION
+        h5.attrs["frame_layout"] = json.dumps(_COLUMNS)
         h5.attrs["n_frames"] = 0
         h5.attrs["status"] = "running"
         for k, v in attrs.items():
@@ -202,13 +203,11 @@ class RunWriter:
             del frames[name]
         g = frames.create_group(name)
         for dataset in _LAYOUT:
-            ds = g.create_dataset(dataset, data=_pack(frame.arrays, dataset))
-            ds.attrs["columns"] = " ".join(_COLUMNS[dataset])
+            g.create_dataset(dataset, data=_pack(frame.arrays, dataset))
         g.attrs["index"] = k
         g.attrs["strain"] = float(frame.strain)
         g.attrs["step"] = int(frame.step)
-        g.attrs["Lx"], g.attrs["Ly"], g.attrs["xy"] = frame.box.Lx, frame.box.Ly, frame.box.xy
-        g.attrs["xlo"], g.attrs["ylo"] = frame.origin
+        g.attrs["box"] = np.array([frame.box.Lx, frame.box.Ly, frame.box.xy, *frame.origin])
         g.attrs["meta"] = json.dumps(frame.meta, sort_keys=True)
         self.h5.flush()
         # only now does the frame count
@@ -280,9 +279,10 @@ class RunReader:
         arrays: dict[str, np.ndarray] = {}
         for dataset in _LAYOUT:
             arrays.update(_unpack(g[dataset][()], dataset))
-        box = Box(float(g.attrs["Lx"]), float(g.attrs["Ly"]), float(g.attrs["xy"]))
+        lx, ly, xy, xlo, ylo = (float(v) for v in g.attrs["box"])
+        box = Box(lx, ly, xy)
         meta = json.loads(g.attrs["meta"])
-        origin = (float(g.attrs["xlo"]), float(g.attrs["ylo"]))
+        origin = (xlo, ylo)
         return Frame(int(g.attrs["index"]), float(g.attrs["strain"]), int(g.attrs["step"]), box,
                      arrays, meta, origin)
 
