@@ -17,7 +17,6 @@ from __future__ import annotations
 import ctypes
 import json
 import math
-import os
 import re
 import shlex
 import shutil
@@ -667,6 +666,3 @@ def _check_same_run(writer, ps: ParameterSet, seed: int, plan: Plan, out: Path) 
         writer.close()
         raise ValueError(f"{out}: cannot resume a different run: " + "; ".join(problems))
 
-
-def environment_note() -> dict[str, str]:  # pragma: no cover - informational
-    return {"python": sys.version.split()[0], "cwd": os.getcwd()}
