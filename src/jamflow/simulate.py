@@ -17,7 +17,6 @@ from __future__ import annotations
 import ctypes
 import json
 import math
-import os
 import re
 import shlex
 import shutil
@@ -201,8 +200,8 @@ def make_plan(ps: ParameterSet, protocol: str, strain_max: float, rate: float | 
               frame_interval: float | None = None) -> Plan:
     if protocol not in PROTOCOLS:
         raise ValueError(f"protocol must be one of {', '.join(PROTOCOLS)}, got {protocol!r}")
-    if not strain_max > 0:
-        raise ValueError(f"strain_max must be positive, got {strain_max!r}")
+    if not strain_max >= 0:
+        raise ValueError(f"strain_max must be >= 0, got {strain_max!r}")
     interval = ps.delta_gamma if frame_interval is None else float(frame_interval)
     if not interval > 0:
         raise ValueError(f"frame_interval must be positive, got {frame_interval!r}")
@@ -369,7 +368,7 @@ def lammps_version(workdir: Path) -> str:
 
 
 def run_lammps(input_text: str, input_name: str, workdir: Path, label: str, ranks: int = 1,
-               mpi_launcher: str = "mpirun", on_poll=None, poll_interval: float = 0.1,
+               mpi_launcher: str = "mpirun", on_poll=None, poll_interval: float = 0.05,
                lmp: str | None = None) -> None:
     """Write ``input_text`` to ``workdir/input_name`` and run LAMMPS on it there.
 
@@ -591,7 +590,11 @@ def run_simulation(
         writer.set_attrs(status="failed", error=str(exc))
         writer.close()
         raise
-    except BaseException:
+    except BaseException as exc:
+        # e.g. a dump that cannot be read, or Ctrl-C: the stored frames stay valid, the run
+        # is not complete
+        status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
+        writer.set_attrs(status=status, error=f"{type(exc).__name__}: {exc}")
         writer.close()
         raise
     writer.set_attrs(lammps_version=lammps_version(workdir))
@@ -663,6 +666,3 @@ def _check_same_run(writer, ps: ParameterSet, seed: int, plan: Plan, out: Path) 
         writer.close()
         raise ValueError(f"{out}: cannot resume a different run: " + "; ".join(problems))
 
-
-def environment_note() -> dict[str, str]:  # pragma: no cover - informational
-    return {"python": sys.version.split()[0], "cwd": os.getcwd()}
