@@ -14,6 +14,7 @@ import sys
 #: sub-command name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "analyze": ("jamflow.commands.analyze", "run the rigidity analysis over every frame of a run"),
+    "prepare": ("jamflow.commands.prepare", "prepare the unjammed packing of a set and seed"),
     "simulate": ("jamflow.commands.simulate", "run one LAMMPS shear simulation into a run file"),
     "ingest": ("jamflow.commands.ingest", "read existing LAMMPS dumps into a run file"),
     "aggregate": ("jamflow.commands.aggregate", "bin per-frame tables by Z_mu, Z_NR, Z or strain"),

@@ -224,9 +224,13 @@ def make_plan(ps: ParameterSet, protocol: str, strain_max: float, rate: float | 
     return Plan(protocol, rate, interval, steps, n, float(strain_max))
 
 
-def protocol_block(ps: ParameterSet, plan: Plan, first_frame: int, resume_step: int | None
-                   ) -> str:
-    """Shear commands from frame ``first_frame`` (0 for a fresh run) to the last frame."""
+def protocol_block(ps: ParameterSet, plan: Plan, first_frame: int, resume_step: int | None,
+                   from_packing: bool = False) -> str:
+    """Shear commands from frame ``first_frame`` (0 for a fresh run) to the last frame.
+
+    ``from_packing``: the restart is a prepared packing (frame 0) rather than a frame of this
+    shear, so the velocities are set as at the start of a fresh shear.
+    """
     fresh = resume_step is None
     if plan.protocol == "finite_rate":
         trans, _ = damping_blocks(ps, affine=ps.damping == "affine")
@@ -234,7 +238,8 @@ def protocol_block(ps: ParameterSet, plan: Plan, first_frame: int, resume_step: 
             "# start with the affine streaming profile\n"
             "variable        vstream atom ${gdot}*(y-ylo)\n"
             "velocity        all set v_vstream 0.0 0.0"
-            if fresh else "# velocities and tangential history come from the restart file"
+            if fresh or from_packing
+            else "# velocities and tangential history come from the restart file"
         )
         return render(
             "finite_rate", rate=float(plan.rate), frame_steps=plan.frame_steps,
@@ -247,7 +252,8 @@ def protocol_block(ps: ParameterSet, plan: Plan, first_frame: int, resume_step: 
         )
     # quasi-static: the box is at rest while relaxing, so affine damping = absolute damping
     trans, _ = damping_blocks(ps, affine=False)
-    return render(
+    rest = "velocity        all set 0.0 0.0 0.0\n" if from_packing else ""
+    return rest + render(
         "quasistatic", k_first=first_frame, k_last=plan.n_frames - 1,
         frame_strain=float(plan.frame_strain), qs_ramp_steps=ps.qs_ramp_steps,
         qs_tol=float(ps.qs_tol), qs_check_every=ps.qs_check_every,
@@ -291,12 +297,13 @@ def fresh_input(ps: ParameterSet, seed: int, plan: Plan) -> str:
 
 
 def resume_input(ps: ParameterSet, seed: int, plan: Plan, frame: int, step: int,
-                 restart_file: str) -> str:
+                 restart_file: str, from_packing: bool = False) -> str:
+    note = "start from a prepared packing" if from_packing else f"resume after frame {frame}"
     return "\n".join([
-        header(ps, seed, plan, f"resume after frame {frame}"),
+        header(ps, seed, plan, note),
         render("resume", resume_frame=frame, resume_step=step, restart_file=restart_file),
         model_block(ps),
-        protocol_block(ps, plan, frame + 1, step),
+        protocol_block(ps, plan, frame + 1, step, from_packing=from_packing),
     ])
 
 
@@ -450,6 +457,7 @@ def run_simulation(
     progress: bool = True,
     keep_files: bool = False,
     lmp: str | None = None,
+    packing: str | Path | None = None,
 ) -> Path:
     """Run one simulation and write (or extend) its run file; return the run file's path.
 
@@ -457,6 +465,10 @@ def run_simulation(
     shortcut for ``overrides["N"]``) or a :class:`ParameterSet`. With ``resume=True`` an
     existing run file is continued from its last frame (its stored parameters must match);
     without it an existing file is an error unless ``overwrite=True``.
+
+    ``packing`` is a prepared packing from :func:`prepare_packing` (a run file holding frame 0
+    only, with its restart file): the run then starts from that state instead of preparing
+    its own, so every rate of a campaign entry shears the same initial packing of a seed.
     """
     from jamflow.dumps import build_frame, read_dump
     from jamflow.runfile import RunWriter
@@ -502,6 +514,9 @@ def run_simulation(
     (workdir / "frames").mkdir(exist_ok=True)
     (workdir / "restarts").mkdir(exist_ok=True)
 
+    if start_frame == 0 and packing is not None:
+        writer = _start_from_packing(Path(packing), out, workdir, ps, seed, plan)
+        start_frame = 1
     if start_frame == 0:
         text = fresh_input(ps, seed, plan)
         (workdir / DATA_FILE).write_text(initial_data(ps, seed))
@@ -541,7 +556,8 @@ def run_simulation(
             raise ValueError(f"{out}: cannot resume, restart file {workdir / restart} of frame "
                              f"{last} is missing")
         _clean_after(workdir, plan, last, step)
-        text = resume_input(ps, seed, plan, last, step, str(restart))
+        from_packing = last == 0 and bool(writer.h5.attrs.get("packing", ""))
+        text = resume_input(ps, seed, plan, last, step, str(restart), from_packing)
         input_name = f"resume.{last}.in"
         inputs = json.loads(writer.h5.attrs.get("lammps_resume_inputs", "[]"))
         writer.set_attrs(lammps_resume_inputs=inputs + [text], status="running")
@@ -613,6 +629,92 @@ def run_simulation(
     writer.set_attrs(status="complete")
     writer.close()
     return out
+
+
+def prepare_packing(
+    param_set: str | ParameterSet,
+    seed: int,
+    out: str | Path,
+    overrides: dict[str, Any] | None = None,
+    extra_sets: dict[str, dict[str, Any]] | None = None,
+    overwrite: bool = False,
+    progress: bool = True,
+    lmp: str | None = None,
+) -> Path:
+    """Prepare the unjammed packing of ``seed`` (insertion, FIRE, anneal, FIRE) into ``out``.
+
+    The packing is a run file with frame 0 only, plus the LAMMPS restart file of that state in
+    ``<out stem>.lammps/restarts``; :func:`run_simulation` with ``packing=out`` shears it.
+    """
+    # finite-rate protocol with no strain: frame 0 is the prepared state itself, at step 0, so
+    # the shear that starts from it counts strain from step 0 in either protocol
+    return run_simulation(
+        param_set, seed=seed, protocol="finite_rate", strain_max=0.0, out=out,
+        overrides=overrides, extra_sets=extra_sets, overwrite=overwrite, progress=progress,
+        keep_files=False, lmp=lmp,
+    )
+
+
+def _packing_restart(packing: Path) -> Path:
+    return workdir_for(packing) / "restarts" / "frame.0.restart"
+
+
+def _start_from_packing(packing: Path, out: Path, workdir: Path, ps: ParameterSet, seed: int,
+                        plan: Plan):
+    """Begin a run with the frame 0 and restart file of a prepared packing.
+
+    Returns the open writer of the new run file, which then holds frame 0; the shear resumes
+    from there like any resumed run.
+    """
+    from jamflow.runfile import FrameData, RunWriter, open_run
+
+    if not packing.exists():
+        raise FileNotFoundError(f"no prepared packing {packing}")
+    restart = _packing_restart(packing)
+    if not restart.exists():
+        raise ValueError(f"packing {packing}: its restart file {restart} is missing")
+    with open_run(packing) as prep:
+        attrs = dict(prep.attrs)
+        stored = attrs.get("params", {})
+        diff = sorted(k for k, v in ps.to_dict().items()
+                      if k not in ("description", "name") and stored.get(k) != v)
+        if diff:
+            raise ValueError(f"packing {packing} was prepared with other parameters: "
+                             + ", ".join(f"{k} {stored.get(k)!r} != {getattr(ps, k)!r}"
+                                         for k in diff))
+        if int(attrs.get("seed", -1)) != seed:
+            raise ValueError(f"packing {packing} has seed {attrs.get('seed')}, not {seed}")
+        if len(prep) < 1:
+            raise ValueError(f"packing {packing} holds no frame")
+        f0 = prep.frame(0)
+    frame = FrameData(index=0, strain=0.0, step=f0.step, box=f0.box, arrays=dict(f0.arrays),
+                      meta=dict(f0.meta), origin=f0.origin)
+    writer = RunWriter.create(out, {
+        "params": ps.to_dict(),
+        "set_name": ps.name,
+        "protocol": plan.protocol,
+        "rate": plan.rate,
+        "seed": seed,
+        "strain_max": plan.strain_max,
+        "frame_interval": plan.frame_strain,
+        "frame_steps": plan.frame_steps,
+        "n_frames_target": plan.n_frames,
+        "damping": ps.damping,
+        "eta_mass_scaled": ps.eta_mass_scaled,
+        "preparation": attrs.get("preparation", preparation_info(ps)),
+        "preparation_result": attrs.get("preparation_result", {}),
+        "packing": str(packing),
+        "jamflow_version": __version__,
+        "lammps_version": attrs.get("lammps_version", "unknown"),
+        "lammps_input": attrs.get("lammps_input", ""),
+        "lammps_resume_inputs": [],
+        "workdir": str(workdir),
+    })
+    writer.append(frame)
+    tag = plan.frame_tag(0, f0.step)
+    shutil.copy(restart, workdir / "restarts" / f"frame.{tag}.restart")
+    (workdir / "frames.txt").write_text("")
+    return writer
 
 
 def _say(progress: bool, msg: str) -> None:

@@ -22,6 +22,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ranks", type=int, default=1, help="MPI ranks for LAMMPS (default 1)")
     p.add_argument("--mpi-launcher", default="mpirun",
                    help="launcher prefix; '-np RANKS' is appended unless it contains {ranks}")
+    p.add_argument("--packing", default=None,
+                   help="start from this prepared packing (from `jamflow prepare`) instead of "
+                        "preparing one")
     p.add_argument("--out", required=True, help="run file to write (HDF5)")
     p.add_argument("--resume", action="store_true",
                    help="continue an existing run file from its last frame")
@@ -57,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
             out=args.out, rate=args.rate, frame_interval=args.frame_interval,
             ranks=args.ranks, mpi_launcher=args.mpi_launcher, resume=args.resume,
             overwrite=args.overwrite, progress=not args.quiet, keep_files=args.keep_files,
+            packing=args.packing,
         )
     except SimulationError as exc:
         print(f"jamflow simulate: error: {exc}", file=sys.stderr)
