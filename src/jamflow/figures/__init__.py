@@ -1,0 +1,49 @@
+"""The SI figures and per-run diagnostics (issue 5).
+
+One function per figure. Each takes the campaign table(s) -- or a ContactNetwork and its
+analysis result for the one-frame pictures -- and an output stem, writes ``<stem>.png`` and
+``<stem>.pdf`` and returns the :class:`matplotlib.figure.Figure`:
+
+========================  ===============================================================
+:func:`fig1b`             |f_n| against the angle between contacts of two-contact particles
+:func:`fig2`              P_inf against Z_mu, finite rate, mu = 1, per rate
+:func:`fig3`              mu = 0.1 finite rate: (a) sigma_xy vs strain, (b) P_inf vs Z_mu
+:func:`fig4`              quasi-static: forces and largest cluster vs Z_mu and Z_NR
+:func:`fig5`              one quasi-static sample at several epsilon (per-frame table)
+:func:`fig6`              redundant fraction and floppy modes per particle vs Z
+:func:`run_diagnostics`   one run's per-frame numbers against strain
+:func:`packing_picture`   one frame's disks coloured by rigid cluster
+========================  ===============================================================
+
+Figures are drawn on Agg canvases without pyplot, so importing this never needs a display.
+"""
+
+from jamflow.figures._common import read_tables
+from jamflow.figures.campaign import fig2, fig3, fig4, fig5, fig6
+from jamflow.figures.diagnostics import run_diagnostics, run_id, runs_in
+from jamflow.figures.frame import (
+    fig1b,
+    load_network_npz,
+    packing_picture,
+    save_network_npz,
+    theta_min,
+    two_contact_angles,
+)
+
+__all__ = [
+    "fig1b",
+    "fig2",
+    "fig3",
+    "fig4",
+    "fig5",
+    "fig6",
+    "load_network_npz",
+    "packing_picture",
+    "read_tables",
+    "run_diagnostics",
+    "run_id",
+    "runs_in",
+    "save_network_npz",
+    "theta_min",
+    "two_contact_angles",
+]

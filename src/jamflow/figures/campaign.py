@@ -1,0 +1,389 @@
+"""The SI figures drawn from campaign tables: Figs. 2, 3, 4 and 6 (aggregated), 5 (per frame).
+
+Every function takes the table(s), an output stem and selection keywords, writes
+``<stem>.png`` and ``<stem>.pdf`` and returns the Figure. A panel whose selection has no rows
+says so in text instead of failing, so a partial campaign still yields every figure file.
+
+Artist ids (``gid``) let tests and users find the plotted data again:
+``"<quantity>|<group label>"`` on each error-bar container and its data line.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from jamflow.figures._common import (
+    UNIT_FORCE,
+    UNIT_STRESS,
+    caption,
+    check_aggregate,
+    check_frames,
+    empty_panel,
+    eps_label,
+    fraction_ylim,
+    group_labels,
+    new_figure,
+    plot_binned,
+    save,
+    select,
+    sci,
+)
+from jamflow.network import FINITE_FORCE
+
+#: Columns that split an aggregated selection into separately drawn curves.
+GROUP_COLS: tuple[str, ...] = ("set", "N", "epsilon", "protocol", "rate")
+
+# Isostatic coordination in 2D (Maxwell counting with the SI's periodic (k, l) games):
+# frictionless disks have 2 degrees of freedom each -> Z_iso = 4; frictional disks 3 -> 3.
+Z_ISO_FRICTIONLESS = 4.0
+Z_ISO_FRICTIONAL = 3.0
+
+QUANTITY_LABEL = {
+    "P_inf": r"$P_\infty$",
+    "sxy": r"$\sigma_{xy}$",
+    "pressure": "$P$",
+    "mean_contact_force": "mean contact force",
+    "mean_total_force": "mean total force per particle",
+    "largest_cluster_fraction": "largest rigid cluster / $N$",
+    "redundant_fraction": "redundant fraction",
+    "floppy_per_particle": "floppy modes per particle",
+    "n_m": "$n_m$",
+}
+BY_LABEL = {"Z_mu": r"$Z_\mu$", "Z_NR": r"$Z_{NR}$", "Z": "$Z$", "strain": r"strain $\gamma$"}
+
+
+def _panel_title(ax, letter: str | None, text: str, sub: pd.DataFrame) -> None:
+    head = f"({letter}) {text}" if letter else text
+    ax.set_title(f"{head}\n{caption(sub)}", fontsize=8.5, loc="left")
+
+
+def _groups(sub: pd.DataFrame) -> tuple[list[tuple], list[str], list[pd.DataFrame]]:
+    """Split ``sub`` by :data:`GROUP_COLS`, ordered by protocol then descending rate."""
+    keys, frames = [], []
+    for key, g in sub.groupby(list(GROUP_COLS), sort=True):
+        keys.append(key)
+        frames.append(g)
+    order = sorted(
+        range(len(keys)),
+        key=lambda k: (keys[k][3], -float(keys[k][4]), str(keys[k][0]), keys[k][1], -keys[k][2]),
+    )
+    keys = [keys[k] for k in order]
+    frames = [frames[k] for k in order]
+    return keys, group_labels(keys, GROUP_COLS), frames
+
+
+def _selection_text(**cond) -> str:
+    parts = []
+    for k, v in cond.items():
+        if v is None:
+            continue
+        if k == "protocol":
+            parts.append(str(v).replace("_", "-"))
+        elif k in ("mu",):
+            parts.append(f"mu = {v:g}")
+        elif k == "epsilon":
+            parts.append(f"epsilon = {v:g}")
+        elif k == "by":
+            parts.append(f"binned by {v}")
+        elif k == "quantity":
+            parts.append(f"{v}")
+        else:
+            parts.append(f"{k} = {v}")
+    return "no data for " + ", ".join(parts)
+
+
+def _binned_panel(
+    ax,
+    agg: pd.DataFrame,
+    quantity: str,
+    by: str,
+    letter: str | None,
+    title: str,
+    *,
+    ylabel: str | None = None,
+    **cond,
+) -> pd.DataFrame:
+    """One panel: ``quantity`` against ``by`` for every group in the selection ``cond``."""
+    sub = select(agg, quantity=quantity, by=by, **cond)
+    ax.set_xlabel(BY_LABEL.get(by, by))
+    ax.set_ylabel(ylabel or QUANTITY_LABEL.get(quantity, quantity))
+    if sub.empty:
+        empty_panel(ax, _selection_text(quantity=quantity, by=by, **cond))
+        ax.set_title(f"({letter}) {title}" if letter else title, fontsize=8.5, loc="left")
+        return sub
+    keys, labels, parts = _groups(sub)
+    for label, g in zip(labels, parts, strict=True):
+        plot_binned(ax, g, label, gid=f"{quantity}|{label}")
+    ax.legend(fontsize=7.5, frameon=False)
+    _panel_title(ax, letter, title, sub)
+    return sub
+
+
+def _zline(ax, z: float, text: str) -> None:
+    ax.axvline(z, color="0.5", ls=":", lw=1, gid=f"zline|{z:g}")
+    ax.text(z, 0.98, f" {text}", transform=ax.get_xaxis_transform(), fontsize=7, color="0.4",
+            va="top", ha="left")  # fmt: skip
+
+
+# -- Fig. 2 ------------------------------------------------------------------------------
+
+
+def fig2(agg: pd.DataFrame, stem: str | Path, *, mu: float = 1.0, epsilon: float | None = None):
+    """P_inf against Z_mu (binned) for finite-rate runs at friction ``mu``, one curve per rate.
+
+    ``agg``: aggregated table (see :data:`jamflow.figures._common.AGG_COLUMNS`).
+    """
+    check_aggregate(agg)
+    fig = new_figure(5.2, 4.0)
+    ax = fig.add_subplot()
+    sub = _binned_panel(
+        ax, agg, "P_inf", "Z_mu", None,
+        rf"Fig. 2: $P_\infty$ vs $Z_\mu$, finite-rate shear, $\mu = {mu:g}$",
+        protocol="finite_rate", mu=mu, epsilon=epsilon,
+    )  # fmt: skip
+    if not sub.empty:
+        _zline(ax, Z_ISO_FRICTIONAL, r"$Z_\mu = 3$")
+    return save(fig, stem)
+
+
+# -- Fig. 3 ------------------------------------------------------------------------------
+
+
+def fig3(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float | None = None):
+    """Finite-rate shear at ``mu``: (a) sigma_xy against strain, (b) P_inf against Z_mu."""
+    check_aggregate(agg)
+    fig = new_figure(9.5, 4.0)
+    ax_a, ax_b = fig.subplots(1, 2)
+    cond = {"protocol": "finite_rate", "mu": mu, "epsilon": epsilon}
+    _binned_panel(
+        ax_a, agg, "sxy", "strain", "a", rf"$\sigma_{{xy}}$ vs strain, $\mu = {mu:g}$",
+        ylabel=rf"$\sigma_{{xy}}$ ({UNIT_STRESS})", **cond,
+    )  # fmt: skip
+    sub = _binned_panel(
+        ax_b, agg, "P_inf", "Z_mu", "b", rf"$P_\infty$ vs $Z_\mu$, $\mu = {mu:g}$", **cond
+    )
+    if not sub.empty:
+        _zline(ax_b, Z_ISO_FRICTIONAL, r"$Z_\mu = 3$")
+    fig.suptitle(f"Fig. 3: finite-rate shear with mu = {mu:g}", fontsize=10)
+    return save(fig, stem)
+
+
+# -- Fig. 4 ------------------------------------------------------------------------------
+
+_FIG4_LEFT = (("mean_contact_force", "tab:blue"), ("mean_total_force", "tab:green"))
+_FIG4_RIGHT = ("largest_cluster_fraction", "tab:orange")
+_LINESTYLES = ("-", "--", "-.", ":")
+
+
+def fig4(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float | None = None):
+    """Quasi-static shear at ``mu``: forces (left axis) and largest rigid cluster / N (right
+    axis) against Z_mu (left panel) and Z_NR (right panel), all after removing rattlers.
+    """
+    check_aggregate(agg)
+    fig = new_figure(10.0, 4.2)
+    axes = fig.subplots(1, 2)
+    cond = {"protocol": "quasistatic", "mu": mu, "epsilon": epsilon}
+    quantities = [q for q, _ in _FIG4_LEFT] + [_FIG4_RIGHT[0]]
+    for ax, by, side in zip(axes, ("Z_mu", "Z_NR"), ("left", "right"), strict=True):
+        sub = select(agg, by=by, quantity=quantities, **cond)
+        ax.set_xlabel(BY_LABEL[by])
+        ax.set_ylabel(f"force ({UNIT_FORCE})")
+        title = f"({side}) quasi-static, mu = {mu:g}, x = {by}"
+        if sub.empty:
+            empty_panel(ax, _selection_text(by=by, **cond))
+            ax.set_title(title, fontsize=8.5, loc="left")
+            continue
+        twin = ax.twinx()
+        twin.set_ylabel("largest rigid cluster / $N$", color=_FIG4_RIGHT[1])
+        fraction_ylim(twin, sub.loc[sub["quantity"] == _FIG4_RIGHT[0], "mean"])
+        keys, labels, parts = _groups(sub)
+        handles = []
+        for k, (label, g) in enumerate(zip(labels, parts, strict=True)):
+            ls = _LINESTYLES[k % len(_LINESTYLES)]
+            suffix = f" [{label}]" if len(keys) > 1 else ""
+            for q, color in _FIG4_LEFT:
+                gq = g[g["quantity"] == q]
+                if not gq.empty:
+                    handles.append(plot_binned(
+                        ax, gq, QUANTITY_LABEL[q] + suffix, gid=f"{q}|{label}", color=color, ls=ls
+                    ))  # fmt: skip
+            q, color = _FIG4_RIGHT
+            gq = g[g["quantity"] == q]
+            if not gq.empty:
+                handles.append(plot_binned(
+                    twin, gq, QUANTITY_LABEL[q] + suffix, gid=f"{q}|{label}", color=color,
+                    ls=ls, marker="s",
+                ))  # fmt: skip
+        _zline(ax, Z_ISO_FRICTIONAL, f"{BY_LABEL[by]} = 3")
+        ax.legend(handles=handles, fontsize=7, frameon=False, loc="upper left")
+        ax.set_title(f"{title}\n{caption(sub)}", fontsize=8.5, loc="left")
+    fig.suptitle("Fig. 4: forces and largest rigid cluster after removing rattlers", fontsize=10)
+    return save(fig, stem)
+
+
+# -- Fig. 5 ------------------------------------------------------------------------------
+
+_FIG5_FRAME_COLS = ("pressure", "n_m")
+
+
+def _one_sample(
+    frames: pd.DataFrame, mu: float, seed: int | None, set_name: str | None
+) -> pd.DataFrame:
+    """Frames of one quasi-static sample at ``mu``: the given (set, seed) or the first one."""
+    sub = select(frames, protocol="quasistatic", mu=mu, set=set_name, seed=seed)
+    if sub.empty:
+        return sub
+    first = sub.sort_values(["set", "seed"]).iloc[0]
+    return select(sub, set=first["set"], seed=int(first["seed"]))
+
+
+def _eps_colors(epsilons: Sequence[float]) -> dict[float, str]:
+    palette = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+    return {e: palette[k % len(palette)] for k, e in enumerate(epsilons)}
+
+
+def _fig5_sample_caption(s: pd.DataFrame) -> str:
+    r = s.iloc[0]
+    return f"set {r['set']} | N = {int(r['N'])} | seed {int(r['seed'])} | rate: quasi-static"
+
+
+def _fig5_pressure_panel(ax, s: pd.DataFrame, cluster: str, letter: str, mu: float, epsilons):
+    ax.set_xlabel(r"strain $\gamma$")
+    ax.set_ylabel(f"pressure $P$ ({UNIT_STRESS})")
+    title = f"({letter}) P and {cluster} vs strain, mu = {mu:g}"
+    if s.empty:
+        empty_panel(ax, f"no quasi-static frames with mu = {mu:g}")
+        ax.set_title(title, fontsize=8.5, loc="left")
+        return
+    eps_present = sorted(s["epsilon"].unique(), reverse=True)
+    eps_show = [e for e in eps_present if epsilons is None or np.isclose(epsilons, e).any()]
+    colors = _eps_colors(eps_show)
+    # The pressure comes from the simulation, not the analysis: it is the same at every
+    # epsilon, so draw it once (from the first epsilon's rows).
+    p = s[np.isclose(s["epsilon"], eps_present[0])].sort_values("strain")
+    pr = p["pressure"].to_numpy(dtype=float)
+    (line,) = ax.plot(p["strain"], pr, color="k", lw=1.5, label="$P$", gid="pressure")
+    if np.any(pr > 0):
+        ax.set_yscale("log")
+    ax.axhline(FINITE_FORCE, color="k", ls="--", lw=0.8, gid="finite-force-threshold",
+               label=rf"finite-force threshold ${sci(FINITE_FORCE)}$")  # fmt: skip
+    twin = ax.twinx()
+    twin.set_ylabel(f"{QUANTITY_LABEL.get(cluster, cluster)} (rigid-cluster fraction)")
+    fraction_ylim(twin, s[cluster])
+    for e in eps_show:
+        g = s[np.isclose(s["epsilon"], e)].sort_values("strain")
+        twin.plot(g["strain"], g[cluster], color=colors[e], marker="o", ms=2.5, lw=1.1,
+                  label=eps_label(e), gid=f"{cluster}|{e:g}")  # fmt: skip
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = twin.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, fontsize=7, frameon=False, loc="center left")
+    ax.set_title(f"{title}\n{_fig5_sample_caption(s)}", fontsize=8.5, loc="left")
+
+
+def fig5(
+    frames: pd.DataFrame,
+    stem: str | Path,
+    *,
+    mu_a: float = 0.1,
+    mu_c: float = 1.0,
+    seed: int | None = None,
+    set_a: str | None = None,
+    set_c: str | None = None,
+    epsilons: Sequence[float] | None = None,
+    cluster: str = "P_inf",
+):
+    """Dependence on epsilon for one quasi-static sample (per-frame table, several epsilon).
+
+    (a) pressure P (left, log) with the finite-force threshold 1e-7, and the rigid-cluster
+    fraction ``cluster`` (right) against strain, one curve per epsilon, at ``mu_a``;
+    (b) n_m against strain at ``mu_a``; (c) as (a) at ``mu_c``.
+    The sample is ``(set, seed)`` if given, else the first quasi-static one in the table.
+    ``epsilons`` restricts which epsilon values are drawn (default: all present).
+    """
+    check_frames(frames, (*_FIG5_FRAME_COLS, cluster))
+    fig = new_figure(14.0, 4.2)
+    ax_a, ax_b, ax_c = fig.subplots(1, 3)
+    sa = _one_sample(frames, mu_a, seed, set_a)
+    sc = _one_sample(frames, mu_c, seed, set_c)
+    _fig5_pressure_panel(ax_a, sa, cluster, "a", mu_a, epsilons)
+
+    ax_b.set_xlabel(r"strain $\gamma$")
+    ax_b.set_ylabel("$n_m$ (mobilized contacts per particle)")
+    title_b = f"(b) n_m vs strain, mu = {mu_a:g}"
+    if sa.empty:
+        empty_panel(ax_b, f"no quasi-static frames with mu = {mu_a:g}")
+        ax_b.set_title(title_b, fontsize=8.5, loc="left")
+    else:
+        eps_show = [
+            e for e in sorted(sa["epsilon"].unique(), reverse=True)
+            if epsilons is None or np.isclose(epsilons, e).any()
+        ]  # fmt: skip
+        colors = _eps_colors(eps_show)
+        for e in eps_show:
+            g = sa[np.isclose(sa["epsilon"], e)].sort_values("strain")
+            ax_b.plot(g["strain"], g["n_m"], color=colors[e], marker="o", ms=2.5, lw=1.1,
+                      label=eps_label(e), gid=f"n_m|{e:g}")  # fmt: skip
+        ax_b.legend(fontsize=7, frameon=False)
+        ax_b.set_title(f"{title_b}\n{_fig5_sample_caption(sa)}", fontsize=8.5, loc="left")
+
+    _fig5_pressure_panel(ax_c, sc, cluster, "c", mu_c, epsilons)
+    fig.suptitle("Fig. 5: rigidity transition of one quasi-static sample for several epsilon",
+                 fontsize=10)  # fmt: skip
+    return save(fig, stem)
+
+
+# -- Fig. 6 ------------------------------------------------------------------------------
+
+_FIG6_Q = (
+    ("redundant_fraction", "o", "-"),
+    ("floppy_per_particle", "s", "--"),
+)
+
+
+def fig6(
+    agg: pd.DataFrame,
+    stem: str | Path,
+    *,
+    mu_a: float = 0.0,
+    mu_b: float = 1.0,
+    protocol: str | None = None,
+    epsilon: float | None = None,
+):
+    """Redundant-contact fraction and floppy modes per particle against Z:
+    (a) frictionless (``mu_a`` = 0), (b) frictional (``mu_b`` = 1). One colour per rate.
+    """
+    check_aggregate(agg)
+    fig = new_figure(10.0, 4.2)
+    axes = fig.subplots(1, 2)
+    palette = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+    for ax, letter, mu in zip(axes, "ab", (mu_a, mu_b), strict=True):
+        kind = "frictionless" if mu == 0 else "frictional"
+        cond = {"protocol": protocol, "mu": mu, "epsilon": epsilon}
+        sub = select(agg, by="Z", quantity=[q for q, _, _ in _FIG6_Q], **cond)
+        ax.set_xlabel("$Z$")
+        ax.set_ylabel("redundant fraction; floppy modes per non-rattler")
+        title = f"({letter}) {kind}, mu = {mu:g}"
+        if sub.empty:
+            empty_panel(ax, _selection_text(by="Z", **cond))
+            ax.set_title(title, fontsize=8.5, loc="left")
+            continue
+        keys, labels, parts = _groups(sub)
+        for k, (label, g) in enumerate(zip(labels, parts, strict=True)):
+            for q, marker, ls in _FIG6_Q:
+                gq = g[g["quantity"] == q]
+                if gq.empty:
+                    continue
+                name = "redundant" if q == "redundant_fraction" else "floppy/particle"
+                plot_binned(ax, gq, f"{name}, {label}", gid=f"{q}|{label}",
+                            color=palette[k % len(palette)], marker=marker, ls=ls,
+                            mfc="none" if q == "floppy_per_particle" else None)  # fmt: skip
+        z_iso = Z_ISO_FRICTIONLESS if mu == 0 else Z_ISO_FRICTIONAL
+        _zline(ax, z_iso, f"isostatic Z = {z_iso:g}")
+        ax.legend(fontsize=7, frameon=False)
+        ax.set_title(f"{title}\n{caption(sub)}", fontsize=8.5, loc="left")
+    fig.suptitle("Fig. 6: redundant contacts and floppy modes under shear", fontsize=10)
+    return save(fig, stem)

@@ -1,0 +1,129 @@
+"""Per-run diagnostics: the per-frame numbers of one run against strain.
+
+Four stacked panels sharing the strain axis:
+1. sigma_xy and P (unconverged quasi-static frames marked with a red cross);
+2. Z, Z_NR and Z_mu;
+3. P_inf and the largest-cluster fraction;
+4. the redundant fraction.
+
+The per-frame table may hold the same frames analysed at several epsilon. Stress, Z and Z_NR
+do not depend on epsilon (they come from the simulation and the rattler removal), so they are
+drawn once; Z_mu, P_inf, the cluster fraction and the redundant fraction are drawn per epsilon.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from jamflow.figures._common import (
+    RUN_KEY,
+    UNIT_STRESS,
+    check_frames,
+    empty_panel,
+    eps_label,
+    fraction_ylim,
+    new_figure,
+    rate_label,
+    save,
+)
+
+DIAG_COLUMNS = (
+    "sxy", "pressure", "Z", "Z_NR", "Z_mu", "P_inf", "largest_cluster_fraction",
+    "redundant_fraction",
+)  # fmt: skip
+
+
+def runs_in(frames: pd.DataFrame) -> list[tuple]:
+    """The distinct runs ``(set, protocol, rate, seed)`` in a per-frame table, sorted."""
+    keys = frames[list(RUN_KEY)].drop_duplicates()
+    return [tuple(r) for r in keys.sort_values(list(RUN_KEY)).itertuples(index=False)]
+
+
+def run_id(key: tuple) -> str:
+    """A file-name-safe id of a run key, e.g. ``I_finite_rate_rate5e-06_seed3``."""
+    s, protocol, rate, seed = key
+    return f"{s}_{protocol}_rate{float(rate):g}_seed{int(seed)}"
+
+
+def run_diagnostics(frames: pd.DataFrame, stem: str | Path, *, title: str | None = None):
+    """Diagnostics of exactly one run (``frames`` holds one (set, protocol, rate, seed)).
+
+    An empty table gives a figure that says so; a table with several runs is an error that
+    lists them (split it with :func:`runs_in`).
+    """
+    check_frames(frames, DIAG_COLUMNS)
+    fig = new_figure(6.5, 9.5)
+    axes = fig.subplots(4, 1, sharex=True)
+    runs = runs_in(frames)
+    if len(runs) > 1:
+        shown = ", ".join(run_id(k) for k in runs[:5]) + (" ..." if len(runs) > 5 else "")
+        raise ValueError(
+            f"per-frame table {frames.attrs.get('source', '<table>')} holds {len(runs)} runs "
+            f"({shown}); run_diagnostics draws one run -- select one first"
+        )
+    if not runs:
+        for ax in axes:
+            empty_panel(ax, "no frames in the table")
+        fig.suptitle(title or "run diagnostics: no frames", fontsize=10)
+        return save(fig, stem)
+
+    s, protocol, rate, seed = runs[0]
+    first = frames.iloc[0]
+    eps_values = sorted(frames["epsilon"].unique(), reverse=True)
+    multi_eps = len(eps_values) > 1
+    base = frames[np.isclose(frames["epsilon"], eps_values[0])].sort_values("strain")
+    strain = base["strain"].to_numpy(dtype=float)
+
+    ax = axes[0]
+    ax.plot(strain, base["sxy"], color="tab:blue", lw=1.2, label=r"$\sigma_{xy}$", gid="sxy")
+    ax.plot(strain, base["pressure"], color="k", lw=1.2, label="$P$", gid="pressure")
+    if "converged" in base.columns:
+        conv = base["converged"].astype(str).str.lower().isin(("true", "1", "1.0"))
+        bad = ~conv.to_numpy()
+        if bad.any():
+            ax.plot(strain[bad], base["pressure"].to_numpy()[bad], "x", color="tab:red", ms=6,
+                    label=f"unconverged frames ({int(bad.sum())})", gid="unconverged")  # fmt: skip
+    ax.set_ylabel(f"stress ({UNIT_STRESS})")
+    ax.legend(fontsize=7, frameon=False)
+
+    ax = axes[1]
+    ax.plot(strain, base["Z"], color="0.3", lw=1.2, label="$Z$", gid="Z")
+    ax.plot(strain, base["Z_NR"], color="tab:purple", lw=1.2, label="$Z_{NR}$", gid="Z_NR")
+    ax.axhline(3.0, color="0.6", ls=":", lw=0.8)
+    ax.set_ylabel("coordination")
+
+    styles = ("-", "--", "-.", ":")
+    for k, e in enumerate(eps_values):
+        g = frames[np.isclose(frames["epsilon"], e)].sort_values("strain")
+        ls = styles[k % len(styles)]
+        tag = f", {eps_label(e)}" if multi_eps else ""
+        gt = f"|{e:g}"
+        axes[1].plot(g["strain"], g["Z_mu"], color="tab:green", ls=ls, lw=1.2,
+                     label=rf"$Z_\mu${tag}", gid="Z_mu" + gt)  # fmt: skip
+        axes[2].plot(g["strain"], g["P_inf"], color="tab:red", ls=ls, lw=1.2,
+                     label=rf"$P_\infty${tag}", gid="P_inf" + gt)  # fmt: skip
+        axes[2].plot(g["strain"], g["largest_cluster_fraction"], color="tab:orange", ls=ls,
+                     lw=1.0, marker=".", ms=3, label=f"largest cluster / N{tag}",
+                     gid="largest_cluster_fraction" + gt)  # fmt: skip
+        axes[3].plot(g["strain"], g["redundant_fraction"], color="tab:brown", ls=ls, lw=1.2,
+                     label=f"redundant / bonds{tag}", gid="redundant_fraction" + gt)  # fmt: skip
+    axes[1].legend(fontsize=7, frameon=False, ncols=2)
+    axes[2].set_ylabel("fraction of particles")
+    fraction_ylim(axes[2], frames[["P_inf", "largest_cluster_fraction"]].to_numpy().ravel())
+    axes[2].legend(fontsize=7, frameon=False)
+    axes[3].set_ylabel("redundant fraction")
+    axes[3].legend(fontsize=7, frameon=False)
+    axes[3].set_xlabel(r"strain $\gamma$")
+
+    eps_txt = ", ".join(f"{e:g}" for e in eps_values)
+    head = title or "run diagnostics"
+    fig.suptitle(
+        f"{head}: set {s}, {rate_label(protocol, rate)}, seed {int(seed)}\n"
+        f"N = {int(first['N'])}, mu = {float(first['mu']):g}, epsilon = {eps_txt}, "
+        f"{len(base)} frames",
+        fontsize=9,
+    )
+    return save(fig, stem)

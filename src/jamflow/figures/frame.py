@@ -1,0 +1,334 @@
+"""Figures of one frame: Fig. 1b (normal force against contact angle) and the packing picture.
+
+Both take a :class:`jamflow.network.ContactNetwork`; the packing picture also needs the
+frame's analysis result, any object with the attributes of ``jamflow.analysis.FrameResult``:
+``rattler`` (N,) bool, ``vertex_cluster`` (N,) int (-1 = in no rigid cluster, or a rattler),
+``largest_cluster`` (int label or -1) and optionally ``mobilized`` (C,) bool.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.collections import EllipseCollection, LineCollection
+from matplotlib.colors import to_rgba
+from matplotlib.patches import Patch, Polygon
+
+from jamflow.figures._common import UNIT_FORCE, empty_panel, new_figure, save, sci
+from jamflow.network import FINITE_FORCE, ContactNetwork
+
+# -- Fig. 1b -----------------------------------------------------------------------------
+
+
+def theta_min(mu: float) -> float:
+    """Smallest angle between two contacts that allows finite forces (SI Fig. 1a).
+
+    Force balance with two contacts needs the total force at angle ``pi/2 - theta/2`` from
+    the normal; Coulomb allows at most ``atan(mu)``. So ``mu = tan(pi/2 - theta/2)`` at
+    the threshold, i.e. ``theta_min = pi - 2 atan(mu)``.
+    """
+    if mu < 0:
+        raise ValueError(f"friction coefficient mu must be >= 0, got {mu}")
+    return float(np.pi - 2.0 * np.arctan(mu))
+
+
+def two_contact_angles(
+    network: ContactNetwork, counted: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Particles with exactly two counted contacts, the angle between them, their normal forces.
+
+    ``counted`` (C,) bool selects the contacts that count (default: the geometric contacts,
+    ``network.contact_mask("geometric")``).
+
+    Returns ``(particle_ids (P,) int, theta (P,) float in [0, pi], fn_pairs (P, 2) float)``,
+    where ``theta`` is the angle at the particle centre between the directions to its two
+    contact partners (taking the touching periodic image) and ``fn_pairs`` the normal force
+    magnitudes of those two contacts, in contact order.
+    """
+    nc = network.n_contacts
+    if counted is None:
+        counted = network.contact_mask("geometric")
+    counted = np.asarray(counted, dtype=bool).reshape(-1)
+    if counted.size != nc:
+        raise ValueError(f"counted mask has {counted.size} entries, network has {nc} contacts")
+    cid = np.flatnonzero(counted)
+    # Each contact seen from both ends: from i the partner lies at +branch, from j at -branch.
+    owner = np.concatenate([network.i[cid], network.j[cid]])
+    vec = np.concatenate([network.branch[cid], -network.branch[cid]])
+    which = np.concatenate([cid, cid])
+    deg = np.bincount(owner, minlength=network.n_particles)
+    two = np.flatnonzero(deg == 2)
+    if two.size == 0:
+        return two, np.zeros(0), np.zeros((0, 2))
+    sel = np.isin(owner, two)
+    order = np.lexsort((which[sel], owner[sel]))  # by particle, then by contact index
+    o = owner[sel][order].reshape(-1, 2)
+    v = vec[sel][order].reshape(-1, 2, 2)
+    w = which[sel][order].reshape(-1, 2)
+    assert np.all(o[:, 0] == o[:, 1])
+    u1, u2 = v[:, 0], v[:, 1]
+    # atan2(|u1 x u2|, u1 . u2) is accurate near 0 and pi, unlike arccos of the dot product.
+    cross = u1[:, 0] * u2[:, 1] - u1[:, 1] * u2[:, 0]
+    dot = np.einsum("ij,ij->i", u1, u2)
+    theta = np.arctan2(np.abs(cross), dot)
+    return o[:, 0].copy(), theta, network.fn[w]
+
+
+def fig1b(
+    network: ContactNetwork,
+    stem: str | Path,
+    *,
+    mu: float,
+    counted: np.ndarray | None = None,
+    title: str | None = None,
+):
+    """Normal-force magnitude against the angle between the two contacts, for every particle
+    with exactly two (counted) contacts in one frame, with the line ``theta_min(mu)``.
+
+    Both contacts of each such particle are drawn (two points at the same theta). Forces are
+    on a log axis; exact zeros are drawn as open triangles at a floor one decade below the
+    smallest positive force (stated in the legend).
+    """
+    ids, theta, fn = two_contact_angles(network, counted)
+    fig = new_figure(5.4, 4.2)
+    ax = fig.add_subplot()
+    ax.set_xlabel(r"angle between the two contacts $\theta$ (rad)")
+    ax.set_ylabel(rf"normal force $|f_n|$ ({UNIT_FORCE})")
+    head = title or f"Fig. 1b: two-contact particles, mu = {mu:g}"
+    ax.set_title(f"{head}\n{ids.size} particles with exactly two contacts, "
+                 f"N = {network.n_particles}", fontsize=8.5, loc="left")  # fmt: skip
+    tmin = theta_min(mu)
+    if ids.size == 0:
+        empty_panel(ax, "no particle has exactly two contacts in this frame")
+        return save(fig, stem)
+    x = np.repeat(theta, 2)
+    y = fn.reshape(-1)
+    pos = y > 0
+    ax.scatter(x[pos], y[pos], s=9, c="tab:blue", alpha=0.7, lw=0,
+               label=r"$|f_n|$ of each contact", gid="fn")  # fmt: skip
+    if np.any(~pos):
+        floor = y[pos].min() / 10.0 if np.any(pos) else FINITE_FORCE * 1e-3
+        ax.scatter(x[~pos], np.full((~pos).sum(), floor), s=14, marker="v", facecolors="none",
+                   edgecolors="tab:red", label=rf"$f_n = 0$ (drawn at ${sci(floor)}$)",
+                   gid="fn-zero")  # fmt: skip
+    ax.set_yscale("log")
+    ax.axvline(tmin, color="k", ls="--", lw=1,
+               label=rf"$\theta_{{min}} = \pi - 2\arctan\mu = {tmin:.3f}$", gid="theta_min")  # fmt: skip
+    ax.axhline(FINITE_FORCE, color="0.5", ls=":", lw=1,
+               label=rf"finite-force threshold ${sci(FINITE_FORCE)}$", gid="finite-force")  # fmt: skip
+    ax.set_xlim(0, np.pi)
+    ax.set_xticks([0, np.pi / 4, np.pi / 2, 3 * np.pi / 4, np.pi],
+                  ["0", r"$\pi/4$", r"$\pi/2$", r"$3\pi/4$", r"$\pi$"])  # fmt: skip
+    ax.legend(fontsize=7, frameon=False, loc="lower right")
+    return save(fig, stem)
+
+
+# -- packing picture ---------------------------------------------------------------------
+
+COLOR_RATTLER = "0.72"
+COLOR_FLOPPY = "white"
+COLOR_LARGEST = "tab:red"
+# Muted colours for the other rigid clusters; no red, so the largest one stands out.
+_CLUSTER_PALETTE = (
+    "#8fb8de", "#a6d8a0", "#f2d58a", "#c5a6db", "#9fd9d6", "#e3b38c", "#b8c48a", "#d9a6c5",
+    "#7f9fbf", "#c9c9a0",
+)  # fmt: skip
+
+
+def wrap_positions(network: ContactNetwork) -> np.ndarray:
+    """Positions folded into the primary (sheared) cell, (N, 2)."""
+    vec = network.box.vectors  # rows a, b
+    frac = np.linalg.solve(vec.T, network.positions.T).T  # r = f0 a + f1 b
+    frac -= np.floor(frac)
+    return frac @ vec
+
+
+def particle_colors(result, n: int) -> np.ndarray:
+    """Face colour of every particle, (N, 4) RGBA: rattler grey, largest cluster red, other
+    clusters from a muted palette by label, particles in no rigid cluster white."""
+    rattler = np.asarray(result.rattler, dtype=bool).reshape(-1)
+    vc = np.asarray(result.vertex_cluster, dtype=np.int64).reshape(-1)
+    if rattler.size != n or vc.size != n:
+        raise ValueError(
+            f"result has rattler ({rattler.size}) / vertex_cluster ({vc.size}) entries; "
+            f"the network has {n} particles"
+        )
+    largest = int(result.largest_cluster)
+    colors = np.tile(to_rgba(COLOR_FLOPPY), (n, 1))
+    in_cluster = vc >= 0
+    # Colour the other clusters by the rank of their label (the largest one excluded), so the
+    # first other cluster gets the palette's first colour, as in the legend.
+    others = in_cluster & (vc != largest)
+    labels = np.unique(vc[others])
+    rank = np.searchsorted(labels, vc[others])
+    pal = np.array([to_rgba(c) for c in _CLUSTER_PALETTE])
+    colors[others] = pal[rank % len(pal)]
+    if largest >= 0:
+        colors[vc == largest] = to_rgba(COLOR_LARGEST)
+    colors[rattler] = to_rgba(COLOR_RATTLER)
+    return colors
+
+
+def packing_picture(
+    network: ContactNetwork,
+    result,
+    stem: str | Path,
+    *,
+    title: str | None = None,
+    draw_contacts: bool = True,
+):
+    """The packing of one frame: disks coloured by rigid cluster, the largest cluster in red
+    with a thick outline, particles in no rigid cluster white, rattlers grey; contacts as
+    centre-to-centre lines (mobilized contacts dashed orange when ``result.mobilized`` is
+    given). The periodic cell is drawn with its images clipped to it, so disks that cross the
+    boundary appear on both sides.
+
+    The first ``N`` disks of the collection with gid ``"particles"`` are the primary images
+    in particle order (their face colours are :func:`particle_colors`).
+    """
+    n = network.n_particles
+    colors = particle_colors(result, n)
+    vc = np.asarray(result.vertex_cluster, dtype=np.int64)
+    largest = int(result.largest_cluster)
+    rattler = np.asarray(result.rattler, dtype=bool)
+    pos = wrap_positions(network)
+    vec = network.box.vectors
+    shifts = np.array([(sx, sy) for sx in (0, -1, 1) for sy in (0, -1, 1)])  # (0,0) first
+    offsets = (pos[None, :, :] + (shifts @ vec)[:, None, :]).reshape(-1, 2)
+
+    # About 5 inches of plot width (the legend sits to the right); height follows the cell.
+    aspect = network.box.Ly / (network.box.Lx + abs(network.box.xy))
+    fig = new_figure(7.2, min(max(5.0 * aspect + 1.1, 3.0), 12.0))
+    ax = fig.add_subplot()
+    ax.set_aspect("equal")
+    corners = np.array([[0, 0], vec[0], vec[0] + vec[1], vec[1]])
+    cell = Polygon(corners, closed=True, fill=False, ec="k", lw=1.0, gid="cell")
+    ax.add_patch(cell)
+
+    if draw_contacts and network.n_contacts:
+        mob = getattr(result, "mobilized", None)
+        mob = np.zeros(network.n_contacts, bool) if mob is None else np.asarray(mob, bool)
+        if mob.size != network.n_contacts:
+            raise ValueError(
+                f"result.mobilized has {mob.size} entries; the network has "
+                f"{network.n_contacts} contacts"
+            )
+        p_i = pos[network.i]
+        seg = np.stack([p_i, p_i + network.branch], axis=1)  # (C, 2, 2), i to touching image
+        segs = (seg[None] + (shifts @ vec)[:, None, None, :]).reshape(-1, 2, 2)
+        is_mob = np.tile(mob, len(shifts))
+        same_largest = np.tile(
+            (vc[network.i] == largest) & (vc[network.j] == largest) & (largest >= 0),
+            len(shifts),
+        )
+        for mask, style, gid in (
+            (~is_mob & ~same_largest, {"colors": "0.25", "linewidths": 0.6}, "contacts"),
+            (~is_mob & same_largest, {"colors": "darkred", "linewidths": 1.0}, "contacts-largest"),
+            (is_mob, {"colors": "tab:orange", "linewidths": 1.0, "linestyles": "--"}, "mobilized"),
+        ):
+            if mask.any():
+                lc = LineCollection(segs[mask], zorder=3, gid=gid, **style)
+                lc.set_clip_path(cell)
+                ax.add_collection(lc)
+
+    diam = np.tile(2.0 * network.radii, len(shifts))
+    in_largest = (vc == largest) & (largest >= 0)
+    edge = np.tile(np.where(in_largest, 1.2, 0.4), len(shifts))
+    edgecolors = np.tile(
+        np.where(in_largest[:, None], to_rgba("darkred"), to_rgba("0.2")), (len(shifts), 1)
+    )
+    disks = EllipseCollection(
+        diam, diam, np.zeros_like(diam), units="xy", offsets=offsets,
+        offset_transform=ax.transData, facecolors=np.tile(colors, (len(shifts), 1)),
+        edgecolors=edgecolors, linewidths=edge, zorder=2, gid="particles",
+    )  # fmt: skip
+    disks.set_clip_path(cell)
+    ax.add_collection(disks)
+
+    xs, ys = corners[:, 0], corners[:, 1]
+    pad = 0.02 * max(np.ptp(xs), np.ptp(ys))
+    ax.set_xlim(xs.min() - pad, xs.max() + pad)
+    ax.set_ylim(ys.min() - pad, ys.max() + pad)
+    ax.set_xlabel(r"$x$ ($\sigma$)")
+    ax.set_ylabel(r"$y$ ($\sigma$)")
+
+    n_largest = int(np.sum(vc == largest)) if largest >= 0 else 0
+    n_clusters = int(np.unique(vc[vc >= 0]).size)
+    n_floppy = int(np.sum((vc < 0) & ~rattler))
+    legend = [
+        Patch(fc=COLOR_LARGEST, ec="darkred", label=f"largest rigid cluster ({n_largest})"),
+        Patch(fc=_CLUSTER_PALETTE[0], ec="0.2",
+              label=f"other rigid clusters ({max(n_clusters - (largest >= 0), 0)})"),
+        Patch(fc=COLOR_FLOPPY, ec="0.2", label=f"in no rigid cluster ({n_floppy})"),
+        Patch(fc=COLOR_RATTLER, ec="0.2", label=f"rattlers ({int(rattler.sum())})"),
+    ]  # fmt: skip
+    ax.legend(handles=legend, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+              frameon=False)  # fmt: skip
+    strain = network.meta.get("strain")
+    head = title or "Packing with rigid clusters"
+    extra = f", strain = {float(strain):.4g}" if strain is not None else ""
+    perc = getattr(result, "percolating", None)
+    extra += "" if perc is None else f", percolating = {bool(perc)}"
+    ax.set_title(f"{head}\nN = {n}, contacts = {network.n_contacts}{extra}", fontsize=8.5,
+                 loc="left")  # fmt: skip
+    return save(fig, stem)
+
+
+# -- network files for the command line --------------------------------------------------
+
+_NETWORK_KEYS = ("positions", "radii", "box", "i", "j", "fn", "ft")
+_OPTIONAL_KEYS = ("branch", "shift", "masses", "velocities")
+_RESULT_KEYS = ("rattler", "vertex_cluster", "largest_cluster")
+
+
+def save_network_npz(path: str | Path, network: ContactNetwork, result=None) -> None:
+    """Write a network (and optionally the result's per-particle labels) to one ``.npz``."""
+    b = network.box
+    arrays = {
+        "positions": network.positions, "radii": network.radii,
+        "box": np.array([b.Lx, b.Ly, b.xy]), "i": network.i, "j": network.j,
+        "fn": network.fn, "ft": network.ft, "branch": network.branch, "shift": network.shift,
+    }  # fmt: skip
+    if "strain" in network.meta:
+        arrays["strain"] = np.array(float(network.meta["strain"]))
+    if result is not None:
+        arrays["rattler"] = np.asarray(result.rattler, bool)
+        arrays["vertex_cluster"] = np.asarray(result.vertex_cluster, np.int64)
+        arrays["largest_cluster"] = np.array(int(result.largest_cluster))
+        if getattr(result, "mobilized", None) is not None:
+            arrays["mobilized"] = np.asarray(result.mobilized, bool)
+    np.savez_compressed(path, **arrays)
+
+
+def load_network_npz(path: str | Path):
+    """Read a file written by :func:`save_network_npz`.
+
+    Returns ``(network, labels)``; ``labels`` is a ``SimpleNamespace`` with ``rattler``,
+    ``vertex_cluster``, ``largest_cluster`` (and ``mobilized`` if stored), or ``None``.
+    """
+    from types import SimpleNamespace
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"network file not found: {path}")
+    with np.load(path) as z:
+        missing = [k for k in _NETWORK_KEYS if k not in z.files]
+        if missing:
+            raise ValueError(f"network file {path}: missing array(s) {', '.join(missing)}")
+        kw = {k: z[k] for k in _NETWORK_KEYS}
+        kw.update({k: z[k] for k in _OPTIONAL_KEYS if k in z.files})
+        meta = {"strain": float(z["strain"])} if "strain" in z.files else {}
+        network = ContactNetwork.from_arrays(box=tuple(kw.pop("box")), meta=meta, **kw)
+        labels = None
+        present = [k for k in _RESULT_KEYS if k in z.files]
+        if present:
+            if len(present) != len(_RESULT_KEYS):
+                absent = sorted(set(_RESULT_KEYS) - set(present))
+                raise ValueError(f"network file {path}: labels incomplete, missing {absent}")
+            labels = SimpleNamespace(
+                rattler=z["rattler"], vertex_cluster=z["vertex_cluster"],
+                largest_cluster=int(z["largest_cluster"]),
+                mobilized=z["mobilized"] if "mobilized" in z.files else None,
+            )  # fmt: skip
+    return network, labels
