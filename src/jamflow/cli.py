@@ -14,6 +14,7 @@ import sys
 #: sub-command name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "analyze": ("jamflow.commands.analyze", "run the rigidity analysis over every frame of a run"),
+    "figures": ("jamflow.commands.figures", "draw the SI figures and per-run diagnostics"),
 }
 
 

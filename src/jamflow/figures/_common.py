@@ -17,14 +17,35 @@ from matplotlib.figure import Figure
 
 #: Columns of the aggregated (long-format) table written by the campaign's aggregation step.
 AGG_COLUMNS: tuple[str, ...] = (
-    "set", "protocol", "rate", "mu", "N", "epsilon", "by",
-    "bin_lo", "bin_hi", "bin_center", "quantity", "mean", "sem", "count", "n_seeds",
-)  # fmt: skip
+    "set",
+    "protocol",
+    "rate",
+    "mu",
+    "N",
+    "epsilon",
+    "by",
+    "bin_lo",
+    "bin_hi",
+    "bin_center",
+    "quantity",
+    "mean",
+    "sem",
+    "count",
+    "n_seeds",
+)
 
 #: Identity columns of the per-frame table (one row per analysed frame and epsilon).
 FRAME_ID_COLUMNS: tuple[str, ...] = (
-    "set", "protocol", "rate", "seed", "mu", "N", "epsilon", "frame", "strain",
-)  # fmt: skip
+    "set",
+    "protocol",
+    "rate",
+    "seed",
+    "mu",
+    "N",
+    "epsilon",
+    "frame",
+    "strain",
+)
 
 #: Columns that identify one simulation run in the per-frame table.
 RUN_KEY: tuple[str, ...] = ("set", "protocol", "rate", "seed")
@@ -215,9 +236,17 @@ def new_figure(width: float, height: float) -> Figure:
 def empty_panel(ax, message: str) -> None:
     """Mark ``ax`` as having no data for its selection (the figure still renders)."""
     ax.text(
-        0.5, 0.5, message, transform=ax.transAxes, ha="center", va="center",
-        fontsize=9, color="0.35", wrap=True, gid="no-data",
-    )  # fmt: skip
+        0.5,
+        0.5,
+        message,
+        transform=ax.transAxes,
+        ha="center",
+        va="center",
+        fontsize=9,
+        color="0.35",
+        wrap=True,
+        gid="no-data",
+    )
     ax.set_xticks([])
     ax.set_yticks([])
 

@@ -29,8 +29,8 @@ from jamflow.figures._common import (
     new_figure,
     plot_binned,
     save,
-    select,
     sci,
+    select,
 )
 from jamflow.network import FINITE_FORCE
 
@@ -125,8 +125,16 @@ def _binned_panel(
 
 def _zline(ax, z: float, text: str) -> None:
     ax.axvline(z, color="0.5", ls=":", lw=1, gid=f"zline|{z:g}")
-    ax.text(z, 0.98, f" {text}", transform=ax.get_xaxis_transform(), fontsize=7, color="0.4",
-            va="top", ha="left")  # fmt: skip
+    ax.text(
+        z,
+        0.98,
+        f" {text}",
+        transform=ax.get_xaxis_transform(),
+        fontsize=7,
+        color="0.4",
+        va="top",
+        ha="left",
+    )
 
 
 # -- Fig. 2 ------------------------------------------------------------------------------
@@ -141,10 +149,16 @@ def fig2(agg: pd.DataFrame, stem: str | Path, *, mu: float = 1.0, epsilon: float
     fig = new_figure(5.2, 4.0)
     ax = fig.add_subplot()
     sub = _binned_panel(
-        ax, agg, "P_inf", "Z_mu", None,
+        ax,
+        agg,
+        "P_inf",
+        "Z_mu",
+        None,
         rf"Fig. 2: $P_\infty$ vs $Z_\mu$, finite-rate shear, $\mu = {mu:g}$",
-        protocol="finite_rate", mu=mu, epsilon=epsilon,
-    )  # fmt: skip
+        protocol="finite_rate",
+        mu=mu,
+        epsilon=epsilon,
+    )
     if not sub.empty:
         _zline(ax, Z_ISO_FRICTIONAL, r"$Z_\mu = 3$")
     return save(fig, stem)
@@ -160,9 +174,15 @@ def fig3(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float
     ax_a, ax_b = fig.subplots(1, 2)
     cond = {"protocol": "finite_rate", "mu": mu, "epsilon": epsilon}
     _binned_panel(
-        ax_a, agg, "sxy", "strain", "a", rf"$\sigma_{{xy}}$ vs strain, $\mu = {mu:g}$",
-        ylabel=rf"$\sigma_{{xy}}$ ({UNIT_STRESS})", **cond,
-    )  # fmt: skip
+        ax_a,
+        agg,
+        "sxy",
+        "strain",
+        "a",
+        rf"$\sigma_{{xy}}$ vs strain, $\mu = {mu:g}$",
+        ylabel=rf"$\sigma_{{xy}}$ ({UNIT_STRESS})",
+        **cond,
+    )
     sub = _binned_panel(
         ax_b, agg, "P_inf", "Z_mu", "b", rf"$P_\infty$ vs $Z_\mu$, $\mu = {mu:g}$", **cond
     )
@@ -208,16 +228,30 @@ def fig4(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float
             for q, color in _FIG4_LEFT:
                 gq = g[g["quantity"] == q]
                 if not gq.empty:
-                    handles.append(plot_binned(
-                        ax, gq, QUANTITY_LABEL[q] + suffix, gid=f"{q}|{label}", color=color, ls=ls
-                    ))  # fmt: skip
+                    handles.append(
+                        plot_binned(
+                            ax,
+                            gq,
+                            QUANTITY_LABEL[q] + suffix,
+                            gid=f"{q}|{label}",
+                            color=color,
+                            ls=ls,
+                        )
+                    )
             q, color = _FIG4_RIGHT
             gq = g[g["quantity"] == q]
             if not gq.empty:
-                handles.append(plot_binned(
-                    twin, gq, QUANTITY_LABEL[q] + suffix, gid=f"{q}|{label}", color=color,
-                    ls=ls, marker="s",
-                ))  # fmt: skip
+                handles.append(
+                    plot_binned(
+                        twin,
+                        gq,
+                        QUANTITY_LABEL[q] + suffix,
+                        gid=f"{q}|{label}",
+                        color=color,
+                        ls=ls,
+                        marker="s",
+                    )
+                )
         _zline(ax, Z_ISO_FRICTIONAL, f"{BY_LABEL[by]} = 3")
         ax.legend(handles=handles, fontsize=7, frameon=False, loc="upper left")
         ax.set_title(f"{title}\n{caption(sub)}", fontsize=8.5, loc="left")
@@ -269,15 +303,29 @@ def _fig5_pressure_panel(ax, s: pd.DataFrame, cluster: str, letter: str, mu: flo
     (line,) = ax.plot(p["strain"], pr, color="k", lw=1.5, label="$P$", gid="pressure")
     if np.any(pr > 0):
         ax.set_yscale("log")
-    ax.axhline(FINITE_FORCE, color="k", ls="--", lw=0.8, gid="finite-force-threshold",
-               label=rf"finite-force threshold ${sci(FINITE_FORCE)}$")  # fmt: skip
+    ax.axhline(
+        FINITE_FORCE,
+        color="k",
+        ls="--",
+        lw=0.8,
+        gid="finite-force-threshold",
+        label=rf"finite-force threshold ${sci(FINITE_FORCE)}$",
+    )
     twin = ax.twinx()
     twin.set_ylabel(f"{QUANTITY_LABEL.get(cluster, cluster)} (rigid-cluster fraction)")
     fraction_ylim(twin, s[cluster])
     for e in eps_show:
         g = s[np.isclose(s["epsilon"], e)].sort_values("strain")
-        twin.plot(g["strain"], g[cluster], color=colors[e], marker="o", ms=2.5, lw=1.1,
-                  label=eps_label(e), gid=f"{cluster}|{e:g}")  # fmt: skip
+        twin.plot(
+            g["strain"],
+            g[cluster],
+            color=colors[e],
+            marker="o",
+            ms=2.5,
+            lw=1.1,
+            label=eps_label(e),
+            gid=f"{cluster}|{e:g}",
+        )
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = twin.get_legend_handles_labels()
     ax.legend(h1 + h2, l1 + l2, fontsize=7, frameon=False, loc="center left")
@@ -319,20 +367,30 @@ def fig5(
         ax_b.set_title(title_b, fontsize=8.5, loc="left")
     else:
         eps_show = [
-            e for e in sorted(sa["epsilon"].unique(), reverse=True)
+            e
+            for e in sorted(sa["epsilon"].unique(), reverse=True)
             if epsilons is None or np.isclose(epsilons, e).any()
-        ]  # fmt: skip
+        ]
         colors = _eps_colors(eps_show)
         for e in eps_show:
             g = sa[np.isclose(sa["epsilon"], e)].sort_values("strain")
-            ax_b.plot(g["strain"], g["n_m"], color=colors[e], marker="o", ms=2.5, lw=1.1,
-                      label=eps_label(e), gid=f"n_m|{e:g}")  # fmt: skip
+            ax_b.plot(
+                g["strain"],
+                g["n_m"],
+                color=colors[e],
+                marker="o",
+                ms=2.5,
+                lw=1.1,
+                label=eps_label(e),
+                gid=f"n_m|{e:g}",
+            )
         ax_b.legend(fontsize=7, frameon=False)
         ax_b.set_title(f"{title_b}\n{_fig5_sample_caption(sa)}", fontsize=8.5, loc="left")
 
     _fig5_pressure_panel(ax_c, sc, cluster, "c", mu_c, epsilons)
-    fig.suptitle("Fig. 5: rigidity transition of one quasi-static sample for several epsilon",
-                 fontsize=10)  # fmt: skip
+    fig.suptitle(
+        "Fig. 5: rigidity transition of one quasi-static sample for several epsilon", fontsize=10
+    )
     return save(fig, stem)
 
 
@@ -378,9 +436,16 @@ def fig6(
                 if gq.empty:
                     continue
                 name = "redundant" if q == "redundant_fraction" else "floppy/particle"
-                plot_binned(ax, gq, f"{name}, {label}", gid=f"{q}|{label}",
-                            color=palette[k % len(palette)], marker=marker, ls=ls,
-                            mfc="none" if q == "floppy_per_particle" else None)  # fmt: skip
+                plot_binned(
+                    ax,
+                    gq,
+                    f"{name}, {label}",
+                    gid=f"{q}|{label}",
+                    color=palette[k % len(palette)],
+                    marker=marker,
+                    ls=ls,
+                    mfc="none" if q == "floppy_per_particle" else None,
+                )
         z_iso = Z_ISO_FRICTIONLESS if mu == 0 else Z_ISO_FRICTIONAL
         _zline(ax, z_iso, f"isostatic Z = {z_iso:g}")
         ax.legend(fontsize=7, frameon=False)

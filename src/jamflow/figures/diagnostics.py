@@ -31,9 +31,15 @@ from jamflow.figures._common import (
 )
 
 DIAG_COLUMNS = (
-    "sxy", "pressure", "Z", "Z_NR", "Z_mu", "P_inf", "largest_cluster_fraction",
+    "sxy",
+    "pressure",
+    "Z",
+    "Z_NR",
+    "Z_mu",
+    "P_inf",
+    "largest_cluster_fraction",
     "redundant_fraction",
-)  # fmt: skip
+)
 
 
 def runs_in(frames: pd.DataFrame) -> list[tuple]:
@@ -84,8 +90,15 @@ def run_diagnostics(frames: pd.DataFrame, stem: str | Path, *, title: str | None
         conv = base["converged"].astype(str).str.lower().isin(("true", "1", "1.0"))
         bad = ~conv.to_numpy()
         if bad.any():
-            ax.plot(strain[bad], base["pressure"].to_numpy()[bad], "x", color="tab:red", ms=6,
-                    label=f"unconverged frames ({int(bad.sum())})", gid="unconverged")  # fmt: skip
+            ax.plot(
+                strain[bad],
+                base["pressure"].to_numpy()[bad],
+                "x",
+                color="tab:red",
+                ms=6,
+                label=f"unconverged frames ({int(bad.sum())})",
+                gid="unconverged",
+            )
     ax.set_ylabel(f"stress ({UNIT_STRESS})")
     ax.legend(fontsize=7, frameon=False)
 
@@ -101,15 +114,44 @@ def run_diagnostics(frames: pd.DataFrame, stem: str | Path, *, title: str | None
         ls = styles[k % len(styles)]
         tag = f", {eps_label(e)}" if multi_eps else ""
         gt = f"|{e:g}"
-        axes[1].plot(g["strain"], g["Z_mu"], color="tab:green", ls=ls, lw=1.2,
-                     label=rf"$Z_\mu${tag}", gid="Z_mu" + gt)  # fmt: skip
-        axes[2].plot(g["strain"], g["P_inf"], color="tab:red", ls=ls, lw=1.2,
-                     label=rf"$P_\infty${tag}", gid="P_inf" + gt)  # fmt: skip
-        axes[2].plot(g["strain"], g["largest_cluster_fraction"], color="tab:orange", ls=ls,
-                     lw=1.0, marker=".", ms=3, label=f"largest cluster / N{tag}",
-                     gid="largest_cluster_fraction" + gt)  # fmt: skip
-        axes[3].plot(g["strain"], g["redundant_fraction"], color="tab:brown", ls=ls, lw=1.2,
-                     label=f"redundant / bonds{tag}", gid="redundant_fraction" + gt)  # fmt: skip
+        axes[1].plot(
+            g["strain"],
+            g["Z_mu"],
+            color="tab:green",
+            ls=ls,
+            lw=1.2,
+            label=rf"$Z_\mu${tag}",
+            gid="Z_mu" + gt,
+        )
+        axes[2].plot(
+            g["strain"],
+            g["P_inf"],
+            color="tab:red",
+            ls=ls,
+            lw=1.2,
+            label=rf"$P_\infty${tag}",
+            gid="P_inf" + gt,
+        )
+        axes[2].plot(
+            g["strain"],
+            g["largest_cluster_fraction"],
+            color="tab:orange",
+            ls=ls,
+            lw=1.0,
+            marker=".",
+            ms=3,
+            label=f"largest cluster / N{tag}",
+            gid="largest_cluster_fraction" + gt,
+        )
+        axes[3].plot(
+            g["strain"],
+            g["redundant_fraction"],
+            color="tab:brown",
+            ls=ls,
+            lw=1.2,
+            label=f"redundant / bonds{tag}",
+            gid="redundant_fraction" + gt,
+        )
     axes[1].legend(fontsize=7, frameon=False, ncols=2)
     axes[2].set_ylabel("fraction of particles")
     fraction_ylim(axes[2], frames[["P_inf", "largest_cluster_fraction"]].to_numpy().ravel())

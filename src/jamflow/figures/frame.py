@@ -96,8 +96,11 @@ def fig1b(
     ax.set_xlabel(r"angle between the two contacts $\theta$ (rad)")
     ax.set_ylabel(rf"normal force $|f_n|$ ({UNIT_FORCE})")
     head = title or f"Fig. 1b: two-contact particles, mu = {mu:g}"
-    ax.set_title(f"{head}\n{ids.size} particles with exactly two contacts, "
-                 f"N = {network.n_particles}", fontsize=8.5, loc="left")  # fmt: skip
+    ax.set_title(
+        f"{head}\n{ids.size} particles with exactly two contacts, N = {network.n_particles}",
+        fontsize=8.5,
+        loc="left",
+    )
     tmin = theta_min(mu)
     if ids.size == 0:
         empty_panel(ax, "no particle has exactly two contacts in this frame")
@@ -105,21 +108,50 @@ def fig1b(
     x = np.repeat(theta, 2)
     y = fn.reshape(-1)
     pos = y > 0
-    ax.scatter(x[pos], y[pos], s=9, c="tab:blue", alpha=0.7, lw=0,
-               label=r"$|f_n|$ of each contact", gid="fn")  # fmt: skip
+    ax.scatter(
+        x[pos],
+        y[pos],
+        s=9,
+        c="tab:blue",
+        alpha=0.7,
+        lw=0,
+        label=r"$|f_n|$ of each contact",
+        gid="fn",
+    )
     if np.any(~pos):
         floor = y[pos].min() / 10.0 if np.any(pos) else FINITE_FORCE * 1e-3
-        ax.scatter(x[~pos], np.full((~pos).sum(), floor), s=14, marker="v", facecolors="none",
-                   edgecolors="tab:red", label=rf"$f_n = 0$ (drawn at ${sci(floor)}$)",
-                   gid="fn-zero")  # fmt: skip
+        ax.scatter(
+            x[~pos],
+            np.full((~pos).sum(), floor),
+            s=14,
+            marker="v",
+            facecolors="none",
+            edgecolors="tab:red",
+            label=rf"$f_n = 0$ (drawn at ${sci(floor)}$)",
+            gid="fn-zero",
+        )
     ax.set_yscale("log")
-    ax.axvline(tmin, color="k", ls="--", lw=1,
-               label=rf"$\theta_{{min}} = \pi - 2\arctan\mu = {tmin:.3f}$", gid="theta_min")  # fmt: skip
-    ax.axhline(FINITE_FORCE, color="0.5", ls=":", lw=1,
-               label=rf"finite-force threshold ${sci(FINITE_FORCE)}$", gid="finite-force")  # fmt: skip
+    ax.axvline(
+        tmin,
+        color="k",
+        ls="--",
+        lw=1,
+        label=rf"$\theta_{{min}} = \pi - 2\arctan\mu = {tmin:.3f}$",
+        gid="theta_min",
+    )
+    ax.axhline(
+        FINITE_FORCE,
+        color="0.5",
+        ls=":",
+        lw=1,
+        label=rf"finite-force threshold ${sci(FINITE_FORCE)}$",
+        gid="finite-force",
+    )
     ax.set_xlim(0, np.pi)
-    ax.set_xticks([0, np.pi / 4, np.pi / 2, 3 * np.pi / 4, np.pi],
-                  ["0", r"$\pi/4$", r"$\pi/2$", r"$3\pi/4$", r"$\pi$"])  # fmt: skip
+    ax.set_xticks(
+        [0, np.pi / 4, np.pi / 2, 3 * np.pi / 4, np.pi],
+        ["0", r"$\pi/4$", r"$\pi/2$", r"$3\pi/4$", r"$\pi$"],
+    )
     ax.legend(fontsize=7, frameon=False, loc="lower right")
     return save(fig, stem)
 
@@ -131,9 +163,17 @@ COLOR_FLOPPY = "white"
 COLOR_LARGEST = "tab:red"
 # Muted colours for the other rigid clusters; no red, so the largest one stands out.
 _CLUSTER_PALETTE = (
-    "#8fb8de", "#a6d8a0", "#f2d58a", "#c5a6db", "#9fd9d6", "#e3b38c", "#b8c48a", "#d9a6c5",
-    "#7f9fbf", "#c9c9a0",
-)  # fmt: skip
+    "#8fb8de",
+    "#a6d8a0",
+    "#f2d58a",
+    "#c5a6db",
+    "#9fd9d6",
+    "#e3b38c",
+    "#b8c48a",
+    "#d9a6c5",
+    "#7f9fbf",
+    "#c9c9a0",
+)
 
 
 def wrap_positions(network: ContactNetwork) -> np.ndarray:
@@ -239,10 +279,18 @@ def packing_picture(
         np.where(in_largest[:, None], to_rgba("darkred"), to_rgba("0.2")), (len(shifts), 1)
     )
     disks = EllipseCollection(
-        diam, diam, np.zeros_like(diam), units="xy", offsets=offsets,
-        offset_transform=ax.transData, facecolors=np.tile(colors, (len(shifts), 1)),
-        edgecolors=edgecolors, linewidths=edge, zorder=2, gid="particles",
-    )  # fmt: skip
+        diam,
+        diam,
+        np.zeros_like(diam),
+        units="xy",
+        offsets=offsets,
+        offset_transform=ax.transData,
+        facecolors=np.tile(colors, (len(shifts), 1)),
+        edgecolors=edgecolors,
+        linewidths=edge,
+        zorder=2,
+        gid="particles",
+    )
     disks.set_clip_path(cell)
     ax.add_collection(disks)
 
@@ -258,20 +306,25 @@ def packing_picture(
     n_floppy = int(np.sum((vc < 0) & ~rattler))
     legend = [
         Patch(fc=COLOR_LARGEST, ec="darkred", label=f"largest rigid cluster ({n_largest})"),
-        Patch(fc=_CLUSTER_PALETTE[0], ec="0.2",
-              label=f"other rigid clusters ({max(n_clusters - (largest >= 0), 0)})"),
+        Patch(
+            fc=_CLUSTER_PALETTE[0],
+            ec="0.2",
+            label=f"other rigid clusters ({max(n_clusters - (largest >= 0), 0)})",
+        ),
         Patch(fc=COLOR_FLOPPY, ec="0.2", label=f"in no rigid cluster ({n_floppy})"),
         Patch(fc=COLOR_RATTLER, ec="0.2", label=f"rattlers ({int(rattler.sum())})"),
-    ]  # fmt: skip
-    ax.legend(handles=legend, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0),
-              frameon=False)  # fmt: skip
+    ]
+    ax.legend(
+        handles=legend, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False
+    )
     strain = network.meta.get("strain")
     head = title or "Packing with rigid clusters"
     extra = f", strain = {float(strain):.4g}" if strain is not None else ""
     perc = getattr(result, "percolating", None)
     extra += "" if perc is None else f", percolating = {bool(perc)}"
-    ax.set_title(f"{head}\nN = {n}, contacts = {network.n_contacts}{extra}", fontsize=8.5,
-                 loc="left")  # fmt: skip
+    ax.set_title(
+        f"{head}\nN = {n}, contacts = {network.n_contacts}{extra}", fontsize=8.5, loc="left"
+    )
     return save(fig, stem)
 
 
@@ -286,10 +339,16 @@ def save_network_npz(path: str | Path, network: ContactNetwork, result=None) -> 
     """Write a network (and optionally the result's per-particle labels) to one ``.npz``."""
     b = network.box
     arrays = {
-        "positions": network.positions, "radii": network.radii,
-        "box": np.array([b.Lx, b.Ly, b.xy]), "i": network.i, "j": network.j,
-        "fn": network.fn, "ft": network.ft, "branch": network.branch, "shift": network.shift,
-    }  # fmt: skip
+        "positions": network.positions,
+        "radii": network.radii,
+        "box": np.array([b.Lx, b.Ly, b.xy]),
+        "i": network.i,
+        "j": network.j,
+        "fn": network.fn,
+        "ft": network.ft,
+        "branch": network.branch,
+        "shift": network.shift,
+    }
     if "strain" in network.meta:
         arrays["strain"] = np.array(float(network.meta["strain"]))
     if result is not None:
@@ -327,8 +386,9 @@ def load_network_npz(path: str | Path):
                 absent = sorted(set(_RESULT_KEYS) - set(present))
                 raise ValueError(f"network file {path}: labels incomplete, missing {absent}")
             labels = SimpleNamespace(
-                rattler=z["rattler"], vertex_cluster=z["vertex_cluster"],
+                rattler=z["rattler"],
+                vertex_cluster=z["vertex_cluster"],
                 largest_cluster=int(z["largest_cluster"]),
                 mobilized=z["mobilized"] if "mobilized" in z.files else None,
-            )  # fmt: skip
+            )
     return network, labels

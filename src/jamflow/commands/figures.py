@@ -1,0 +1,216 @@
+"""``jamflow figures``: draw the SI figures and per-run diagnostics from campaign tables.
+
+Examples::
+
+    jamflow figures fig2 --aggregate results/aggregate/by_Z_mu.csv --out results/figures/fig2
+    jamflow figures fig5 --frames results/II/quasistatic/rate~0/seed~1/frames.csv --out fig5
+    jamflow figures diagnostics --frames frames.csv --out results/figures/diag/run1
+    jamflow figures diagnostics --frames a.csv b.csv --each --out results/figures/diag/
+    jamflow figures packing --network frame.npz --out packing
+    jamflow figures all --aggregate agg.csv --frames frames.csv --outdir results/figures
+
+Every figure is written as ``<out>.png`` and ``<out>.pdf``. Tables may be CSV or Parquet and
+several files are concatenated. matplotlib is imported only when a figure is drawn.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+FIGURES = ("fig1b", "fig2", "fig3", "fig4", "fig5", "fig6", "diagnostics", "packing", "all")
+
+
+def _add_agg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--aggregate", nargs="+", required=True, metavar="CSV", help="aggregated table(s)"
+    )
+    p.add_argument("--epsilon", type=float, default=None, help="draw only this epsilon")
+
+
+def _add_out(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", required=True, help="output stem: writes <out>.png and <out>.pdf")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    sub = parser.add_subparsers(dest="figure", metavar="FIGURE", required=True)
+
+    p = sub.add_parser("fig2", help="P_inf vs Z_mu, finite rate, per rate (mu = 1)")
+    _add_agg(p)
+    p.add_argument("--mu", type=float, default=1.0)
+    _add_out(p)
+
+    p = sub.add_parser("fig3", help="finite rate at mu = 0.1: sigma_xy vs strain, P_inf vs Z_mu")
+    _add_agg(p)
+    p.add_argument("--mu", type=float, default=0.1)
+    _add_out(p)
+
+    p = sub.add_parser("fig4", help="quasi-static: forces and largest cluster vs Z_mu, Z_NR")
+    _add_agg(p)
+    p.add_argument("--mu", type=float, default=0.1)
+    _add_out(p)
+
+    p = sub.add_parser("fig5", help="one quasi-static sample at several epsilon (frames table)")
+    p.add_argument("--frames", nargs="+", required=True, metavar="CSV")
+    p.add_argument("--mu-a", type=float, default=0.1, help="friction of panels (a), (b)")
+    p.add_argument("--mu-c", type=float, default=1.0, help="friction of panel (c)")
+    p.add_argument("--seed", type=int, default=None, help="sample seed (default: the first)")
+    p.add_argument("--set-a", default=None, help="parameter set of panels (a), (b)")
+    p.add_argument("--set-c", default=None, help="parameter set of panel (c)")
+    p.add_argument("--epsilons", type=float, nargs="+", default=None)
+    p.add_argument("--cluster", default="P_inf", help="rigid-cluster column (default P_inf)")
+    _add_out(p)
+
+    p = sub.add_parser("fig6", help="redundant fraction and floppy modes vs Z (mu = 0, 1)")
+    _add_agg(p)
+    p.add_argument("--mu-a", type=float, default=0.0)
+    p.add_argument("--mu-b", type=float, default=1.0)
+    p.add_argument("--protocol", choices=("finite_rate", "quasistatic"), default=None)
+    _add_out(p)
+
+    p = sub.add_parser("diagnostics", help="one run's per-frame numbers against strain")
+    p.add_argument("--frames", nargs="+", required=True, metavar="CSV")
+    p.add_argument("--set", default=None)
+    p.add_argument("--protocol", choices=("finite_rate", "quasistatic"), default=None)
+    p.add_argument("--rate", type=float, default=None)
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--epsilon", type=float, default=None)
+    p.add_argument(
+        "--each",
+        action="store_true",
+        help="one figure per run in the table: --out is then a directory",
+    )
+    _add_out(p)
+
+    for name, text in (
+        ("fig1b", "|f_n| vs angle between contacts of two-contact particles (one frame)"),
+        ("packing", "one frame's packing with rigid clusters coloured"),
+    ):
+        p = sub.add_parser(name, help=text)
+        p.add_argument(
+            "--network",
+            required=True,
+            help=".npz written by jamflow.figures.save_network_npz (optionally with labels)",
+        )
+        p.add_argument("--mu", type=float, required=(name == "fig1b"), default=None)
+        p.add_argument(
+            "--contacts",
+            choices=("geometric", "force"),
+            default="geometric",
+            help="which contacts count (default geometric)",
+        )
+        if name == "packing":
+            p.add_argument("--epsilon", type=float, default=None)
+            p.add_argument("--weak-as-sliding", action="store_true")
+            p.add_argument("--k", type=int, default=3)
+            p.add_argument("--l", type=int, default=2)
+        _add_out(p)
+
+    p = sub.add_parser("all", help="Figs. 2, 3, 4, 6 (aggregate) and 5 (frames) into --outdir")
+    p.add_argument("--aggregate", nargs="+", required=True, metavar="CSV")
+    p.add_argument("--frames", nargs="+", default=None, metavar="CSV", help="for Fig. 5")
+    p.add_argument("--outdir", required=True)
+
+
+def _labels_for_packing(args, network, labels):
+    """The per-particle labels: from the file, else by running the lead's frame analysis."""
+    if labels is not None:
+        return labels
+    try:
+        from jamflow.analysis import AnalysisParams, analyze_frame
+    except ImportError:
+        raise ValueError(
+            f"network file {args.network} holds no labels (rattler, vertex_cluster, "
+            "largest_cluster) and jamflow.analysis is not available to compute them"
+        ) from None
+    missing = [k for k in ("mu", "epsilon") if getattr(args, k) is None]
+    if missing:
+        raise ValueError(
+            f"network file {args.network} holds no labels; give --{' and --'.join(missing)} "
+            "to compute them"
+        )
+    params = AnalysisParams(
+        mu=args.mu,
+        epsilon=args.epsilon,
+        weak_as_sliding=args.weak_as_sliding,
+        k=args.k,
+        l=args.l,
+        contacts=args.contacts,
+    )
+    return analyze_frame(network, params)
+
+
+def run(args: argparse.Namespace) -> int:
+    # The figure functions draw on Agg canvases directly (no pyplot), so no backend is chosen.
+    from jamflow import figures as F
+    from jamflow.figures._common import select
+
+    fig = args.figure
+    if fig in ("fig2", "fig3", "fig4"):
+        agg = F.read_tables(args.aggregate)
+        getattr(F, fig)(agg, args.out, mu=args.mu, epsilon=args.epsilon)
+    elif fig == "fig6":
+        agg = F.read_tables(args.aggregate)
+        F.fig6(
+            agg,
+            args.out,
+            mu_a=args.mu_a,
+            mu_b=args.mu_b,
+            protocol=args.protocol,
+            epsilon=args.epsilon,
+        )
+    elif fig == "fig5":
+        frames = F.read_tables(args.frames)
+        F.fig5(
+            frames,
+            args.out,
+            mu_a=args.mu_a,
+            mu_c=args.mu_c,
+            seed=args.seed,
+            set_a=args.set_a,
+            set_c=args.set_c,
+            epsilons=args.epsilons,
+            cluster=args.cluster,
+        )
+    elif fig == "diagnostics":
+        frames = F.read_tables(args.frames)
+        from jamflow.figures._common import check_frames
+
+        check_frames(frames)
+        frames = select(
+            frames,
+            set=args.set,
+            protocol=args.protocol,
+            rate=args.rate,
+            seed=args.seed,
+            epsilon=args.epsilon,
+        )
+        if args.each:
+            outdir = Path(args.out)
+            runs = F.runs_in(frames)
+            for key in runs:
+                s, protocol, rate, seed = key
+                one = select(frames, set=s, protocol=protocol, rate=float(rate), seed=int(seed))
+                F.run_diagnostics(one, outdir / F.run_id(key))
+            print(f"jamflow figures: {len(runs)} run diagnostics in {outdir}")
+            return 0
+        F.run_diagnostics(frames, args.out)
+    elif fig in ("fig1b", "packing"):
+        network, labels = F.load_network_npz(args.network)
+        if fig == "fig1b":
+            F.fig1b(network, args.out, mu=args.mu, counted=network.contact_mask(args.contacts))
+        else:
+            F.packing_picture(network, _labels_for_packing(args, network, labels), args.out)
+    elif fig == "all":
+        outdir = Path(args.outdir)
+        agg = F.read_tables(args.aggregate)
+        for name in ("fig2", "fig3", "fig4", "fig6"):
+            getattr(F, name)(agg, outdir / name)
+        if args.frames:
+            F.fig5(F.read_tables(args.frames), outdir / "fig5")
+        print(f"jamflow figures: wrote figures to {outdir}")
+        return 0
+    else:  # pragma: no cover - argparse restricts the choices
+        raise ValueError(f"unknown figure {fig!r}; choose from {', '.join(FIGURES)}")
+    print(f"jamflow figures: wrote {args.out}.png and {args.out}.pdf")
+    return 0

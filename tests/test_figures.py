@@ -1,0 +1,560 @@
+"""The SI figures: every figure renders from a small synthetic table, the files are valid, and
+the data drawn (read back from the matplotlib artists) are the table's data."""
+
+from __future__ import annotations
+
+import argparse
+import struct
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.colors import to_rgba
+
+from jamflow import figures as F
+from jamflow.commands import figures as figures_cmd
+from jamflow.figures import frame as frame_mod
+from jamflow.figures._common import caption, read_tables, sci
+from jamflow.network import Box, ContactNetwork
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _synth import aggregate_table, frames_table  # noqa: E402
+
+RATES = (5e-4, 5e-6, 5e-8)
+
+
+# -- helpers -----------------------------------------------------------------------------
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{path} is not a PNG"
+    assert data[12:16] == b"IHDR"
+    return struct.unpack(">II", data[16:24])
+
+
+def assert_outputs(stem: Path, min_px: int = 300) -> None:
+    png, pdf = stem.with_name(stem.name + ".png"), stem.with_name(stem.name + ".pdf")
+    w, h = png_size(png)
+    assert min_px <= w <= 4000 and 200 <= h <= 4000, (w, h)
+    raw = pdf.read_bytes()
+    assert raw[:5] == b"%PDF-" and len(raw) > 2000 and b"%%EOF" in raw[-64:]
+
+
+def errorbars(ax) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """gid -> (x, y, yerr) of every error-bar container of ``ax`` (yerr NaN where no bar)."""
+    out = {}
+    for c in ax.containers:
+        line = c.lines[0]
+        segs = c.lines[2][0].get_segments()
+        yerr = np.array([(s[1, 1] - s[0, 1]) / 2 if len(s) else np.nan for s in segs])
+        out[line.get_gid()] = (np.asarray(line.get_xdata()), np.asarray(line.get_ydata()), yerr)
+    return out
+
+
+def lines_by_gid(ax) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    return {
+        ln.get_gid(): (np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float))
+        for ln in ax.get_lines()
+        if ln.get_gid()
+    }
+
+
+def expected(agg, quantity, by, **cond):
+    """Independent selection of the rows a curve must show, sorted by bin centre."""
+    m = (agg["quantity"] == quantity) & (agg["by"] == by)
+    for k, v in cond.items():
+        m &= np.isclose(agg[k], v) if isinstance(v, float) else agg[k] == v
+    sub = agg[m].sort_values("bin_center")
+    return sub["bin_center"].to_numpy(), sub["mean"].to_numpy(), sub["sem"].to_numpy()
+
+
+def assert_curve(got, exp):
+    for g, e in zip(got, exp, strict=True):
+        np.testing.assert_allclose(g, e, rtol=1e-12, equal_nan=True)
+
+
+def has_no_data_text(ax) -> bool:
+    return any(t.get_gid() == "no-data" for t in ax.texts)
+
+
+@pytest.fixture(scope="module")
+def agg():
+    groups = [
+        dict(set=s, protocol="finite_rate", rate=r, mu=mu, N=256, epsilon=1e-8)
+        for s, mu in (("I", 1.0), ("III", 0.1))
+        for r in RATES
+    ]
+    groups += [
+        dict(set=s, protocol="quasistatic", rate=0.0, mu=mu, N=128, epsilon=1e-8, n_seeds=4)
+        for s, mu in (("II", 1.0), ("IV", 0.1), ("F0", 0.0))
+    ]
+    return aggregate_table(groups)
+
+
+@pytest.fixture(scope="module")
+def frames():
+    runs = [dict(set="IV", protocol="quasistatic", rate=0.0, seed=s, mu=0.1, N=64) for s in (2, 1)]
+    runs.append(dict(set="II", protocol="quasistatic", rate=0.0, seed=1, mu=1.0, N=64))
+    fr = frames_table(runs)
+    # Make seed 2 distinguishable from seed 1.
+    fr.loc[fr["seed"] == 2, "n_m"] += 10.0
+    return fr
+
+
+# -- labels ------------------------------------------------------------------------------
+
+
+def test_sci_and_caption(agg):
+    assert sci(5e-6) == r"5\times10^{-6}"
+    assert sci(1e-8) == "10^{-8}"
+    assert sci(2.5e-3) == r"2.5\times10^{-3}"
+    assert sci(0.0) == "0"
+    sub = agg[(agg["set"] == "II")]
+    assert caption(sub) == "set II | N = 128 | 4 seeds | rate: quasi-static"
+
+
+# -- Fig. 2 and 3 ------------------------------------------------------------------------
+
+
+def test_fig2_one_curve_per_rate_matching_table(agg, tmp_path):
+    fig = F.fig2(agg, tmp_path / "fig2")
+    assert_outputs(tmp_path / "fig2")
+    ax = fig.axes[0]
+    curves = errorbars(ax)
+    assert len(curves) == 3  # the mu = 0.1 and quasi-static rows are not drawn
+    for r in RATES:
+        gid = f"P_inf|$\\dot\\gamma = {sci(r)}$"
+        assert gid in curves, curves.keys()
+        assert_curve(
+            curves[gid], expected(agg, "P_inf", "Z_mu", mu=1.0, rate=r, protocol="finite_rate")
+        )
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert legend == [f"$\\dot\\gamma = {sci(r)}$" for r in RATES]
+    assert "set I | N = 256 | 3 seeds" in ax.get_title(loc="left")
+    assert ax.get_xlabel() == r"$Z_\mu$" and ax.get_ylabel() == r"$P_\infty$"
+
+
+def test_fig3_stress_and_P_inf_for_mu_0_1(agg, tmp_path):
+    fig = F.fig3(agg, tmp_path / "fig3")
+    assert_outputs(tmp_path / "fig3")
+    ax_a, ax_b = fig.axes
+    ca, cb = errorbars(ax_a), errorbars(ax_b)
+    assert len(ca) == len(cb) == 3
+    for r in RATES:
+        lab = f"$\\dot\\gamma = {sci(r)}$"
+        cond = dict(mu=0.1, rate=r, protocol="finite_rate")
+        assert_curve(ca[f"sxy|{lab}"], expected(agg, "sxy", "strain", **cond))
+        assert_curve(cb[f"P_inf|{lab}"], expected(agg, "P_inf", "Z_mu", **cond))
+    assert "epsilon/\\sigma^2" in ax_a.get_ylabel()  # units of stress
+    assert "set III" in ax_a.get_title(loc="left")
+
+
+# -- Fig. 4 ------------------------------------------------------------------------------
+
+
+def test_fig4_forces_left_cluster_right(agg, tmp_path):
+    fig = F.fig4(agg, tmp_path / "fig4")
+    assert_outputs(tmp_path / "fig4")
+    # Axes: left panel, right panel, then their twins (right-hand y axes).
+    left, right, twin_l, twin_r = fig.axes
+    for ax, twin, by in ((left, twin_l, "Z_mu"), (right, twin_r, "Z_NR")):
+        cond = dict(mu=0.1, protocol="quasistatic")
+        forces, cluster = errorbars(ax), errorbars(twin)
+        assert set(forces) == {"mean_contact_force|quasi-static", "mean_total_force|quasi-static"}
+        assert set(cluster) == {"largest_cluster_fraction|quasi-static"}
+        for q in ("mean_contact_force", "mean_total_force"):
+            assert_curve(forces[f"{q}|quasi-static"], expected(agg, q, by, **cond))
+        assert_curve(
+            cluster["largest_cluster_fraction|quasi-static"],
+            expected(agg, "largest_cluster_fraction", by, **cond),
+        )
+        assert "set IV" in ax.get_title(loc="left")
+        assert "epsilon/\\sigma" in ax.get_ylabel()
+
+
+# -- Fig. 5 ------------------------------------------------------------------------------
+
+
+def test_fig5_per_epsilon_lines_of_one_sample(frames, tmp_path):
+    fig = F.fig5(frames, tmp_path / "fig5")
+    assert_outputs(tmp_path / "fig5")
+    ax_a, ax_b, ax_c, twin_a, twin_c = fig.axes
+    # Default sample: the smallest seed (1) of set IV for mu = 0.1.
+    s1 = frames[(frames["set"] == "IV") & (frames["seed"] == 1)]
+    la, lb, ltw = lines_by_gid(ax_a), lines_by_gid(ax_b), lines_by_gid(twin_a)
+    p = s1[s1["epsilon"] == 1e-3].sort_values("strain")
+    np.testing.assert_allclose(la["pressure"][1], p["pressure"])
+    np.testing.assert_allclose(la["finite-force-threshold"][1], [1e-7, 1e-7])
+    assert ax_a.get_yscale() == "log"
+    for e in (1e-3, 1e-6, 1e-8):
+        g = s1[np.isclose(s1["epsilon"], e)].sort_values("strain")
+        np.testing.assert_allclose(ltw[f"P_inf|{e:g}"][1], g["P_inf"])
+        np.testing.assert_allclose(lb[f"n_m|{e:g}"][0], g["strain"])
+        np.testing.assert_allclose(lb[f"n_m|{e:g}"][1], g["n_m"])
+    assert "seed 1" in ax_b.get_title(loc="left")
+    # Panel (c): the mu = 1 sample (set II).
+    s2 = frames[frames["set"] == "II"]
+    g = s2[np.isclose(s2["epsilon"], 1e-6)].sort_values("strain")
+    np.testing.assert_allclose(lines_by_gid(twin_c)["P_inf|1e-06"][1], g["P_inf"])
+    assert "set II" in ax_c.get_title(loc="left")
+
+
+def test_fig5_chosen_seed_and_epsilon_subset(frames, tmp_path):
+    fig = F.fig5(frames, tmp_path / "fig5s", seed=2, epsilons=[1e-8])
+    lb = lines_by_gid(fig.axes[1])
+    assert set(lb) == {"n_m|1e-08"}
+    s2 = frames[(frames["seed"] == 2) & np.isclose(frames["epsilon"], 1e-8)]
+    np.testing.assert_allclose(lb["n_m|1e-08"][1], s2.sort_values("strain")["n_m"])
+    # Seed 2 does not exist for mu = 1: panel (c) says so rather than failing.
+    assert has_no_data_text(fig.axes[2])
+
+
+# -- Fig. 6 ------------------------------------------------------------------------------
+
+
+def test_fig6_frictionless_and_frictional(agg, tmp_path):
+    fig = F.fig6(agg, tmp_path / "fig6")
+    assert_outputs(tmp_path / "fig6")
+    ax_a, ax_b = fig.axes
+    ca, cb = errorbars(ax_a), errorbars(ax_b)
+    assert set(ca) == {"redundant_fraction|quasi-static", "floppy_per_particle|quasi-static"}
+    for q in ("redundant_fraction", "floppy_per_particle"):
+        assert_curve(ca[f"{q}|quasi-static"], expected(agg, q, "Z", mu=0.0))
+    # mu = 1: three finite rates (set I) and the quasi-static set II.
+    assert len(cb) == 2 * 4
+    # Set and N differ between the mu = 1 groups, so both appear in the labels.
+    lab = f"$\\dot\\gamma = {sci(5e-6)}$, set I, N = 256"
+    assert_curve(
+        cb[f"floppy_per_particle|{lab}"],
+        expected(agg, "floppy_per_particle", "Z", mu=1.0, rate=5e-6),
+    )
+    assert lines_by_gid(ax_a)["zline|4"][0][0] == 4.0  # frictionless isostatic Z
+    assert lines_by_gid(ax_b)["zline|3"][0][0] == 3.0
+
+
+# -- empty selections --------------------------------------------------------------------
+
+
+def test_every_figure_survives_an_empty_campaign(agg, frames, tmp_path):
+    empty_agg = agg.iloc[:0]
+    only_mu1 = agg[agg["mu"] == 1.0]
+    for name, fig in (
+        ("fig2", F.fig2(empty_agg, tmp_path / "e2")),
+        ("fig3", F.fig3(only_mu1, tmp_path / "e3")),
+        ("fig4", F.fig4(only_mu1, tmp_path / "e4")),
+        ("fig5", F.fig5(frames.iloc[:0], tmp_path / "e5")),
+        ("fig6", F.fig6(empty_agg, tmp_path / "e6")),
+        ("diag", F.run_diagnostics(frames.iloc[:0], tmp_path / "ed")),
+    ):
+        assert all(has_no_data_text(ax) for ax in fig.axes), name
+        assert not any(ax.containers for ax in fig.axes), name
+    for stem in ("e2", "e3", "e4", "e5", "e6", "ed"):
+        assert_outputs(tmp_path / stem, min_px=200)
+    # Fig. 3 with only mu = 1 rows says which selection was empty.
+    fig = F.fig3(only_mu1, tmp_path / "e3b")
+    assert "mu = 0.1" in fig.axes[0].texts[0].get_text()
+
+
+def test_missing_column_is_named(agg, tmp_path):
+    bad = agg.drop(columns=["sem"])
+    bad.attrs["source"] = "agg.csv"
+    with pytest.raises(ValueError, match=r"agg.csv: missing column\(s\) 'sem'"):
+        F.fig2(bad, tmp_path / "x")
+    bad = agg.copy()
+    bad.loc[0, "protocol"] = "slow"
+    with pytest.raises(ValueError, match="unknown value.*'slow'"):
+        F.fig2(bad, tmp_path / "x")
+
+
+# -- diagnostics -------------------------------------------------------------------------
+
+
+def test_run_diagnostics_draws_the_run(frames, tmp_path):
+    one = frames[(frames["set"] == "IV") & (frames["seed"] == 1)]
+    fig = F.run_diagnostics(one, tmp_path / "diag")
+    assert_outputs(tmp_path / "diag")
+    a0, a1, a2, a3 = fig.axes
+    base = one[one["epsilon"] == 1e-3].sort_values("strain")
+    l0, l1, l2, l3 = (lines_by_gid(a) for a in (a0, a1, a2, a3))
+    np.testing.assert_allclose(l0["sxy"][1], base["sxy"])
+    np.testing.assert_allclose(l0["pressure"][1], base["pressure"])
+    # The synthetic table has exactly one unconverged frame (frame 3).
+    np.testing.assert_allclose(l0["unconverged"][0], base.loc[base["frame"] == 3, "strain"])
+    np.testing.assert_allclose(l1["Z_NR"][1], base["Z_NR"])
+    for e in (1e-3, 1e-6, 1e-8):
+        g = one[np.isclose(one["epsilon"], e)].sort_values("strain")
+        np.testing.assert_allclose(l1[f"Z_mu|{e:g}"][1], g["Z_mu"])
+        np.testing.assert_allclose(l2[f"P_inf|{e:g}"][1], g["P_inf"])
+        np.testing.assert_allclose(
+            l2[f"largest_cluster_fraction|{e:g}"][1], g["largest_cluster_fraction"]
+        )
+        np.testing.assert_allclose(l3[f"redundant_fraction|{e:g}"][1], g["redundant_fraction"])
+    title = fig.get_suptitle()
+    assert "set IV" in title and "seed 1" in title and "N = 64" in title
+
+
+def test_run_diagnostics_refuses_several_runs(frames, tmp_path):
+    with pytest.raises(ValueError, match="holds 3 runs"):
+        F.run_diagnostics(frames, tmp_path / "d")
+
+
+# -- Fig. 1b -----------------------------------------------------------------------------
+
+
+def hand_network():
+    """A 10x10 box with tilt 2 and known two-contact geometry:
+
+    - A (0) at (5, 9.6) touches C (2) at (4, 9.6) directly and B (1) at (4, 0.1) through the
+      top boundary: B's image is B + (xy, Ly) = (6, 10.1), so A->B = (1, 0.5). The angle at A
+      is pi - atan(0.5).
+    - J (3) at (8, 5) touches K (4) at (7, 5) and L (5) at (9, 5): a straight line, angle pi,
+      and the J-L force is exactly zero.
+    - D (6) at (2, 5) has three contacts (7, 8, 9): not a two-contact particle.
+    - H (10) at (5, 3) touches 11 and, with a negative overlap (not a contact), 12.
+    """
+    pos = np.array(
+        [
+            [5, 9.6], [4, 0.1], [4, 9.6], [8, 5], [7, 5], [9, 5], [2, 5], [1, 5], [3, 5],
+            [2, 6], [5, 3], [6, 3], [5, 4.5],
+        ],
+        float,
+    )  # fmt: skip
+    # A-C and J-L are listed with the two-contact particle as j, so both ends are exercised.
+    i = [0, 2, 3, 5, 6, 6, 6, 10, 10]
+    j = [1, 0, 4, 3, 7, 8, 9, 11, 12]
+    fn = [0.3, 0.02, 1e-9, 0.0, 1.0, 1.0, 1.0, 0.5, 0.5]
+    net = ContactNetwork.from_arrays(pos, 0.6, Box(10.0, 10.0, 2.0), i, j, fn, np.zeros(9))
+    return net
+
+
+def test_two_contact_angles_by_hand():
+    net = hand_network()
+    np.testing.assert_allclose(net.branch[0], [1.0, 0.5])  # the periodic image across the top
+    ids, theta, fn = F.two_contact_angles(net)
+    assert ids.tolist() == [0, 3]
+    np.testing.assert_allclose(theta, [np.pi - np.arctan(0.5), np.pi])
+    np.testing.assert_allclose(fn, [[0.3, 0.02], [1e-9, 0.0]])
+    # Counting force-bearing contacts (|f| >= 1e-7, overlap not checked): J has none left and
+    # drops out; A stays; H gains its non-overlapping but force-carrying contact to 12.
+    ids, _, _ = F.two_contact_angles(net, net.contact_mask("force"))
+    assert ids.tolist() == [0, 10]
+    with pytest.raises(ValueError, match="counted mask has 3 entries"):
+        F.two_contact_angles(net, np.ones(3, bool))
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.1, 1.0, 10.0])
+def test_theta_min_solves_the_coulomb_condition(mu):
+    t = F.theta_min(mu)
+    assert 0 < t <= np.pi
+    np.testing.assert_allclose(np.tan(np.pi / 2 - t / 2), mu, atol=1e-12)
+
+
+def test_theta_min_special_values():
+    assert F.theta_min(0.0) == pytest.approx(np.pi)  # frictionless: only opposite contacts
+    assert F.theta_min(1.0) == pytest.approx(np.pi / 2)
+    with pytest.raises(ValueError, match="mu must be >= 0"):
+        F.theta_min(-0.1)
+
+
+def test_fig1b_plots_every_two_contact_force(tmp_path):
+    net = hand_network()
+    fig = F.fig1b(net, tmp_path / "fig1b", mu=0.1)
+    assert_outputs(tmp_path / "fig1b")
+    ax = fig.axes[0]
+    coll = {c.get_gid(): c.get_offsets() for c in ax.collections}
+    t_a = np.pi - np.arctan(0.5)
+    np.testing.assert_allclose(coll["fn"], [[t_a, 0.3], [t_a, 0.02], [np.pi, 1e-9]])
+    # The zero force is drawn at a floor one decade below the smallest positive force.
+    np.testing.assert_allclose(coll["fn-zero"], [[np.pi, 1e-10]])
+    lines = lines_by_gid(ax)
+    np.testing.assert_allclose(lines["theta_min"][0], [np.pi - 2 * np.arctan(0.1)] * 2)
+    np.testing.assert_allclose(lines["finite-force"][1], [1e-7, 1e-7])
+    assert ax.get_yscale() == "log"
+
+
+# -- packing picture ---------------------------------------------------------------------
+
+
+def lattice_network(xy: float = 0.0):
+    """A 6x6 triangular lattice of touching disks (periodic), shifted so some positions lie
+    outside the primary cell."""
+    nx, ny = 6, 6
+    h = np.sqrt(3) / 2
+    pos = np.array([[c + 0.5 * (r % 2), r * h] for r in range(ny) for c in range(nx)])
+    pos = pos + [-0.2, -0.1]  # row 0 lies below y = 0 and column 0 left of x = 0
+    box = Box(float(nx), ny * h, xy)
+    ii, jj = [], []
+    for a in range(len(pos)):
+        for b in range(a + 1, len(pos)):
+            d = pos[b] - pos[a]
+            s = box.minimum_image_shift(d[None])
+            if np.linalg.norm(d + box.shift_vectors(s)[0]) < 1.01:
+                ii.append(a)
+                jj.append(b)
+    c = len(ii)
+    return ContactNetwork.from_arrays(pos, 0.505, box, ii, jj, np.ones(c), np.zeros(c))
+
+
+def fake_result(n, c):
+    vc = -np.ones(n, int)
+    vc[:12] = 4  # the largest cluster has label 4
+    vc[12:18] = 7
+    vc[18:21] = 1
+    rattler = np.zeros(n, bool)
+    rattler[30:] = True
+    mobilized = np.zeros(c, bool)
+    mobilized[:5] = True
+    return SimpleNamespace(
+        rattler=rattler, vertex_cluster=vc, largest_cluster=4, mobilized=mobilized
+    )
+
+
+def test_packing_picture_colours_and_geometry(tmp_path):
+    net = lattice_network()
+    n, c = net.n_particles, net.n_contacts
+    assert c == 3 * n  # every lattice site has six neighbours
+    res = fake_result(n, c)
+    fig = F.packing_picture(net, res, tmp_path / "pack")
+    assert_outputs(tmp_path / "pack")
+    ax = fig.axes[0]
+    colls = {col.get_gid(): col for col in ax.collections}
+    disks = colls["particles"]
+    assert len(disks.get_offsets()) == 9 * n  # the primary cell and its 8 images
+    face = disks.get_facecolors()[:n]
+    grey, red, white = to_rgba("0.72"), to_rgba("tab:red"), to_rgba("white")
+    assert np.allclose(face[30:], grey)
+    assert np.allclose(face[:12], red)
+    assert np.allclose(face[21:30], white)
+    # Two other clusters, with two different colours, neither red nor grey nor white.
+    c7, c1 = face[12], face[18]
+    assert np.allclose(face[12:18], c7) and np.allclose(face[18:21], c1)
+    assert not np.allclose(c7, c1)
+    for col in (c7, c1):
+        assert not any(np.allclose(col, x) for x in (grey, red, white))
+    # Primary offsets are the positions folded into the cell (here by hand: +Lx or +Ly).
+    pos = net.positions.copy()
+    pos[pos[:, 0] < 0, 0] += net.box.Lx
+    pos[pos[:, 1] < 0, 1] += net.box.Ly
+    np.testing.assert_allclose(disks.get_offsets()[:n], pos, atol=1e-12)
+    # Contact segments: 9 images of every contact, the mobilized ones drawn apart.
+    n_seg = {g: len(colls[g].get_segments()) for g in colls if g.startswith(("contacts", "mob"))}
+    assert n_seg["mobilized"] == 9 * 5
+    assert sum(n_seg.values()) == 9 * c
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert legend[0] == "largest rigid cluster (12)" and legend[-1] == "rattlers (6)"
+    assert legend[1] == "other rigid clusters (2)" and legend[2] == "in no rigid cluster (9)"
+
+
+def test_wrap_positions_in_sheared_cell():
+    net = ContactNetwork.from_arrays(
+        [[1.0, -1.0], [11.5, 3.0], [0.5, 0.5]], 0.4, Box(10.0, 10.0, 3.0), [], [], [], []
+    )
+    w = frame_mod.wrap_positions(net)
+    # (1, -1) + b = (1 + 3, 9); (11.5, 3) - a = (1.5, 3); (0.5, 0.5) stays.
+    np.testing.assert_allclose(w, [[4.0, 9.0], [1.5, 3.0], [0.5, 0.5]], atol=1e-12)
+
+
+def test_packing_picture_rejects_mismatched_result(tmp_path):
+    net = lattice_network()
+    res = fake_result(net.n_particles - 1, net.n_contacts)
+    with pytest.raises(ValueError, match="network has 36 particles"):
+        F.packing_picture(net, res, tmp_path / "p")
+
+
+def test_packing_picture_with_the_real_analysis(tmp_path):
+    analysis = pytest.importorskip("jamflow.analysis")
+    net = lattice_network()
+    params = analysis.AnalysisParams(mu=1.0, epsilon=1e-12, weak_as_sliding=False, k=3, l=2)
+    res = analysis.analyze_frame(net, params)
+    fig = F.packing_picture(net, res, tmp_path / "real")
+    assert_outputs(tmp_path / "real")
+    face = {c.get_gid(): c for c in fig.axes[0].collections}["particles"].get_facecolors()
+    # A fully bonded triangular lattice with sticking contacts is one rigid cluster.
+    assert np.allclose(face[: net.n_particles], to_rgba("tab:red"))
+
+
+# -- files and the command line ----------------------------------------------------------
+
+
+def test_network_npz_round_trip(tmp_path):
+    net = hand_network()
+    res = fake_result(net.n_particles, net.n_contacts)
+    F.save_network_npz(tmp_path / "n.npz", net, res)
+    back, labels = F.load_network_npz(tmp_path / "n.npz")
+    for k in ("positions", "radii", "i", "j", "fn", "ft", "branch", "shift"):
+        np.testing.assert_array_equal(getattr(back, k), getattr(net, k))
+    assert back.box == net.box
+    np.testing.assert_array_equal(labels.rattler, res.rattler)
+    assert labels.largest_cluster == 4
+    np.savez(tmp_path / "bad.npz", positions=net.positions, radii=net.radii)
+    with pytest.raises(ValueError, match="missing array.*box"):
+        F.load_network_npz(tmp_path / "bad.npz")
+
+
+def run_cli(argv):
+    parser = argparse.ArgumentParser()
+    figures_cmd.add_arguments(parser)
+    return figures_cmd.run(parser.parse_args(argv))
+
+
+def test_cli_draws_from_csv_files(agg, frames, tmp_path):
+    agg.to_csv(tmp_path / "agg.csv", index=False)
+    frames.to_csv(tmp_path / "frames.csv", index=False)
+    out = tmp_path / "figs"
+    assert (
+        run_cli(["fig2", "--aggregate", str(tmp_path / "agg.csv"), "--out", str(out / "f2")]) == 0
+    )
+    assert_outputs(out / "f2")
+    argv = [
+        "all",
+        "--aggregate",
+        str(tmp_path / "agg.csv"),
+        "--frames",
+        str(tmp_path / "frames.csv"),
+    ]
+    assert run_cli([*argv, "--outdir", str(out / "all")]) == 0
+    for name in ("fig2", "fig3", "fig4", "fig5", "fig6"):
+        assert_outputs(out / "all" / name)
+    argv = ["diagnostics", "--frames", str(tmp_path / "frames.csv"), "--each"]
+    assert run_cli([*argv, "--out", str(out / "diag")]) == 0
+    assert sorted(p.name for p in (out / "diag").glob("*.png")) == [
+        "II_quasistatic_rate0_seed1.png",
+        "IV_quasistatic_rate0_seed1.png",
+        "IV_quasistatic_rate0_seed2.png",
+    ]
+    argv = ["diagnostics", "--frames", str(tmp_path / "frames.csv"), "--set", "II"]
+    assert run_cli([*argv, "--out", str(out / "d2")]) == 0
+    assert_outputs(out / "d2")
+
+
+def test_cli_frame_figures_from_npz(tmp_path):
+    net = lattice_network()
+    F.save_network_npz(tmp_path / "lat.npz", net, fake_result(net.n_particles, net.n_contacts))
+    assert (
+        run_cli(["packing", "--network", str(tmp_path / "lat.npz"), "--out", str(tmp_path / "p")])
+        == 0
+    )
+    assert_outputs(tmp_path / "p")
+    F.save_network_npz(tmp_path / "hand.npz", hand_network())
+    argv = ["fig1b", "--network", str(tmp_path / "hand.npz"), "--mu", "0.1"]
+    assert run_cli([*argv, "--out", str(tmp_path / "f1")]) == 0
+    assert_outputs(tmp_path / "f1")
+
+
+def test_cli_errors_name_the_file(tmp_path):
+    with pytest.raises(FileNotFoundError, match="nope.csv"):
+        run_cli(["fig2", "--aggregate", str(tmp_path / "nope.csv"), "--out", str(tmp_path / "x")])
+    pd.DataFrame({"set": ["I"], "mean": [1.0]}).to_csv(tmp_path / "short.csv", index=False)
+    with pytest.raises(ValueError, match=r"short.csv: missing column\(s\) 'protocol'"):
+        run_cli(["fig6", "--aggregate", str(tmp_path / "short.csv"), "--out", str(tmp_path / "x")])
+    assert read_tables([tmp_path / "short.csv"]).attrs["source"].endswith("short.csv")
+
+
+def test_cli_registry_lists_figures():
+    from jamflow.cli import COMMANDS
+
+    assert COMMANDS["figures"][0] == "jamflow.commands.figures"
