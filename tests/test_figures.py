@@ -399,6 +399,37 @@ def lattice_network(xy: float = 0.0):
     return ContactNetwork.from_arrays(pos, 0.505, box, ii, jj, np.ones(c), np.zeros(c))
 
 
+def distance_to_polygon(p, corners):
+    """Distance from point p to a convex polygon (0 inside), by hand."""
+    edges = [(corners[k], corners[(k + 1) % len(corners)]) for k in range(len(corners))]
+    cross = [(b - a)[0] * (p - a)[1] - (b - a)[1] * (p - a)[0] for a, b in edges]
+    if all(x >= 0 for x in cross) or all(x <= 0 for x in cross):
+        return 0.0
+    d = []
+    for a, b in edges:
+        t = np.clip(np.dot(p - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+        d.append(np.linalg.norm(p - (a + t * (b - a))))
+    return min(d)
+
+
+def assert_images_cover_cell(net, disks):
+    """Every disk image that overlaps the cell is drawn (brute force over all 9 images), and
+    far-away images are pruned."""
+    n = net.n_particles
+    drawn = {tuple(np.round(o, 9)) for o in disks.get_offsets()}
+    vec = net.box.vectors
+    corners = np.array([[0, 0], vec[0], vec[0] + vec[1], vec[1]])
+    wrapped = frame_mod.wrap_positions(net)
+    must = 0
+    for sx in (-1, 0, 1):
+        for sy in (-1, 0, 1):
+            for k, p in enumerate(wrapped + sx * vec[0] + sy * vec[1]):
+                if distance_to_polygon(p, corners) < net.radii[k]:
+                    must += 1
+                    assert tuple(np.round(p, 9)) in drawn, (k, sx, sy)
+    assert n < must <= len(drawn) < 9 * n
+
+
 def fake_result(n, c):
     vc = -np.ones(n, int)
     vc[:12] = 4  # the largest cluster has label 4
@@ -423,7 +454,7 @@ def test_packing_picture_colours_and_geometry(tmp_path):
     ax = fig.axes[0]
     colls = {col.get_gid(): col for col in ax.collections}
     disks = colls["particles"]
-    assert len(disks.get_offsets()) == 9 * n  # the primary cell and its 8 images
+    assert_images_cover_cell(net, disks)
     face = disks.get_facecolors()[:n]
     grey, red, white = to_rgba("0.72"), to_rgba("tab:red"), to_rgba("white")
     assert np.allclose(face[30:], grey)
@@ -440,13 +471,31 @@ def test_packing_picture_colours_and_geometry(tmp_path):
     pos[pos[:, 0] < 0, 0] += net.box.Lx
     pos[pos[:, 1] < 0, 1] += net.box.Ly
     np.testing.assert_allclose(disks.get_offsets()[:n], pos, atol=1e-12)
-    # Contact segments: 9 images of every contact, the mobilized ones drawn apart.
-    n_seg = {g: len(colls[g].get_segments()) for g in colls if g.startswith(("contacts", "mob"))}
-    assert n_seg["mobilized"] == 9 * 5
-    assert sum(n_seg.values()) == 9 * c
+    # Contact segments: every contact at least once (from i to the touching image of j), the
+    # mobilized ones drawn apart, and no more than 9 images of each.
+    segs = {g: colls[g].get_segments() for g in colls if g.startswith(("contacts", "mob"))}
+    start = frame_mod.wrap_positions(net)[net.i]
+    as_keys = lambda a, b: {tuple(np.round(np.r_[p, q], 9)) for p, q in zip(a, b, strict=True)}  # noqa: E731
+    primary = as_keys(start, start + net.branch)
+    drawn_segs = {tuple(np.round(sg.ravel(), 9)) for g in segs for sg in segs[g]}
+    assert primary <= drawn_segs
+    mob_drawn = {tuple(np.round(sg.ravel(), 9)) for sg in segs["mobilized"]}
+    assert as_keys(start[:5], start[:5] + net.branch[:5]) <= mob_drawn
+    assert c < sum(len(v) for v in segs.values()) < 9 * c
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
     assert legend[0] == "largest rigid cluster (12)" and legend[-1] == "rattlers (6)"
     assert legend[1] == "other rigid clusters (2)" and legend[2] == "in no rigid cluster (9)"
+
+
+def test_packing_images_cover_a_sheared_cell(tmp_path):
+    net = lattice_network(xy=1.7)
+    res = fake_result(net.n_particles, net.n_contacts)
+    fig = F.packing_picture(net, res, tmp_path / "sheared", draw_contacts=False)
+    colls = {c.get_gid(): c for c in fig.axes[0].collections}
+    assert set(colls) == {"particles"}
+    assert_images_cover_cell(net, colls["particles"])
+    frac = np.linalg.solve(net.box.vectors.T, colls["particles"].get_offsets()[:36].T).T
+    assert np.all((frac >= 0) & (frac < 1))  # primary images inside the sheared cell
 
 
 def test_wrap_positions_in_sheared_cell():

@@ -216,9 +216,12 @@ def caption(df: pd.DataFrame, seeds_col: str | None = None) -> str:
         n_seeds = int(df["n_seeds"].max())
     else:
         n_seeds = int(df[seeds_col].nunique())
-    rates = []
-    for (protocol, rate), _ in df.groupby(["protocol", "rate"], sort=True):
-        rates.append("quasi-static" if protocol == "quasistatic" else f"{rate:.0e}")
+    # Same order as the legends: finite rates fastest first, then quasi-static.
+    pairs = sorted(
+        {(str(p), float(r)) for p, r in zip(df["protocol"], df["rate"], strict=True)},
+        key=lambda pr: (pr[0], -pr[1]),
+    )
+    rates = ["quasi-static" if p == "quasistatic" else f"{r:.0e}" for p, r in pairs]
     seeds_word = "seed" if n_seeds == 1 else "seeds"
     return f"set {sets} | N = {ns} | {n_seeds} {seeds_word} | rate: {', '.join(rates)}"
 

@@ -448,7 +448,17 @@ def fig6(
                 )
         z_iso = Z_ISO_FRICTIONLESS if mu == 0 else Z_ISO_FRICTIONAL
         _zline(ax, z_iso, f"isostatic Z = {z_iso:g}")
-        ax.legend(fontsize=7, frameon=False)
+        n_entries = sum(len(g["quantity"].unique()) for g in parts)
+        if n_entries > 4:  # many curves: legend below the panel, never over the data
+            ax.legend(
+                fontsize=6.5,
+                frameon=False,
+                ncols=2,
+                loc="upper center",
+                bbox_to_anchor=(0.5, -0.14),
+            )
+        else:
+            ax.legend(fontsize=7, frameon=False)
         ax.set_title(f"{title}\n{caption(sub)}", fontsize=8.5, loc="left")
     fig.suptitle("Fig. 6: redundant contacts and floppy modes under shear", fontsize=10)
     return save(fig, stem)

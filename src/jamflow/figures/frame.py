@@ -147,12 +147,12 @@ def fig1b(
         label=rf"finite-force threshold ${sci(FINITE_FORCE)}$",
         gid="finite-force",
     )
-    ax.set_xlim(0, np.pi)
+    ax.set_xlim(-0.05, np.pi + 0.05)  # a margin so that points at 0 and pi stay visible
     ax.set_xticks(
         [0, np.pi / 4, np.pi / 2, 3 * np.pi / 4, np.pi],
         ["0", r"$\pi/4$", r"$\pi/2$", r"$3\pi/4$", r"$\pi$"],
     )
-    ax.legend(fontsize=7, frameon=False, loc="lower right")
+    ax.legend(fontsize=7, frameon=True, framealpha=0.85, loc="best")
     return save(fig, stem)
 
 
@@ -176,12 +176,48 @@ _CLUSTER_PALETTE = (
 )
 
 
+#: Above this many particles the disk and contact layers of PDFs are rasterised.
+RASTERIZE_ABOVE = 3000
+
+_SHIFTS = np.array([(0, 0)] + [(sx, sy) for sx in (-1, 0, 1) for sy in (-1, 0, 1) if sx or sy])
+
+
+def _fractional_vectors(network: ContactNetwork, v: np.ndarray) -> np.ndarray:
+    """Cartesian vectors (M, 2) in units of the cell vectors a, b: v = f0 a + f1 b."""
+    return np.linalg.solve(network.box.vectors.T, np.asarray(v, float).T).T
+
+
+def _fractional(network: ContactNetwork, pos: np.ndarray) -> np.ndarray:
+    return _fractional_vectors(network, pos)
+
+
+def _images_near_cell(network: ContactNetwork, fracs: list[np.ndarray], reach: float):
+    """Yield ``(shift (2,), mask (M,))`` for the 9 cell images, (0, 0) first with all True.
+
+    For the other shifts, ``mask`` keeps items of which some point (one array of ``fracs``,
+    fractional coordinates (M, 2)) lies within perpendicular distance ``reach`` of the cell:
+    anything of size ``<= reach`` around those points that touches the cell is kept.
+    """
+    b = network.box
+    # A fractional offset d along a is a perpendicular distance d * area / |b| from the
+    # b-sides of the cell; along b it is d * Ly from the a-sides.
+    pad = np.array([reach * np.linalg.norm(b.vectors[1]) / b.area, reach / b.Ly]) * 1.001
+    for shift in _SHIFTS:
+        if not shift.any():
+            yield shift, np.ones(fracs[0].shape[0], dtype=bool)
+            continue
+        m = np.zeros(fracs[0].shape[0], dtype=bool)
+        for f in fracs:
+            g = f + shift
+            m |= np.all((g > -pad) & (g < 1 + pad), axis=1)
+        yield shift, m
+
+
 def wrap_positions(network: ContactNetwork) -> np.ndarray:
     """Positions folded into the primary (sheared) cell, (N, 2)."""
-    vec = network.box.vectors  # rows a, b
-    frac = np.linalg.solve(vec.T, network.positions.T).T  # r = f0 a + f1 b
+    frac = _fractional(network, network.positions)
     frac -= np.floor(frac)
-    return frac @ vec
+    return frac @ network.box.vectors
 
 
 def particle_colors(result, n: int) -> np.ndarray:
@@ -234,8 +270,8 @@ def packing_picture(
     rattler = np.asarray(result.rattler, dtype=bool)
     pos = wrap_positions(network)
     vec = network.box.vectors
-    shifts = np.array([(sx, sy) for sx in (0, -1, 1) for sy in (0, -1, 1)])  # (0,0) first
-    offsets = (pos[None, :, :] + (shifts @ vec)[:, None, :]).reshape(-1, 2)
+    frac = _fractional(network, pos)  # (N, 2) in [0, 1)
+    big = n > RASTERIZE_ABOVE
 
     # About 5 inches of plot width (the legend sits to the right); height follows the cell.
     aspect = network.box.Ly / (network.box.Lx + abs(network.box.xy))
@@ -254,14 +290,20 @@ def packing_picture(
                 f"result.mobilized has {mob.size} entries; the network has "
                 f"{network.n_contacts} contacts"
             )
+        # Segment from i (in the cell) to the touching image of j; its images are kept when
+        # an end lies within one segment length of the cell (else it cannot cross it).
         p_i = pos[network.i]
-        seg = np.stack([p_i, p_i + network.branch], axis=1)  # (C, 2, 2), i to touching image
-        segs = (seg[None] + (shifts @ vec)[:, None, None, :]).reshape(-1, 2, 2)
-        is_mob = np.tile(mob, len(shifts))
-        same_largest = np.tile(
-            (vc[network.i] == largest) & (vc[network.j] == largest) & (largest >= 0),
-            len(shifts),
-        )
+        seg = np.stack([p_i, p_i + network.branch], axis=1)  # (C, 2, 2)
+        f_end = frac[network.i] + _fractional_vectors(network, network.branch)
+        reach = float(network.distance.max()) if network.n_contacts else 0.0
+        segs, keep = [], []
+        for shift, m in _images_near_cell(network, [frac[network.i], f_end], reach):
+            segs.append(seg[m] + shift @ vec)
+            keep.append(np.flatnonzero(m))
+        segs, keep = np.concatenate(segs), np.concatenate(keep)
+        is_mob = mob[keep]
+        in_l = (vc[network.i] == largest) & (vc[network.j] == largest) & (largest >= 0)
+        same_largest = in_l[keep]
         for mask, style, gid in (
             (~is_mob & ~same_largest, {"colors": "0.25", "linewidths": 0.6}, "contacts"),
             (~is_mob & same_largest, {"colors": "darkred", "linewidths": 1.0}, "contacts-largest"),
@@ -270,14 +312,18 @@ def packing_picture(
             if mask.any():
                 lc = LineCollection(segs[mask], zorder=3, gid=gid, **style)
                 lc.set_clip_path(cell)
+                lc.set_rasterized(big)
                 ax.add_collection(lc)
 
-    diam = np.tile(2.0 * network.radii, len(shifts))
+    # Disk images: the primary cell (all N, in particle order) first, then the images of the
+    # 8 neighbouring cells that reach into the primary one.
     in_largest = (vc == largest) & (largest >= 0)
-    edge = np.tile(np.where(in_largest, 1.2, 0.4), len(shifts))
-    edgecolors = np.tile(
-        np.where(in_largest[:, None], to_rgba("darkred"), to_rgba("0.2")), (len(shifts), 1)
-    )
+    offsets, idx = [], []
+    for shift, m in _images_near_cell(network, [frac], float(network.radii.max())):
+        offsets.append(pos[m] + shift @ vec)
+        idx.append(np.flatnonzero(m))
+    offsets, idx = np.concatenate(offsets), np.concatenate(idx)
+    diam = 2.0 * network.radii[idx]
     disks = EllipseCollection(
         diam,
         diam,
@@ -285,13 +331,15 @@ def packing_picture(
         units="xy",
         offsets=offsets,
         offset_transform=ax.transData,
-        facecolors=np.tile(colors, (len(shifts), 1)),
-        edgecolors=edgecolors,
-        linewidths=edge,
+        facecolors=colors[idx],
+        edgecolors=np.where(in_largest[idx, None], to_rgba("darkred"), to_rgba("0.2")),
+        linewidths=np.where(in_largest[idx], 1.2, 0.4),
         zorder=2,
         gid="particles",
     )
     disks.set_clip_path(cell)
+    # Vector output of 10^4 disks and lines makes PDFs of tens of MB; raster those layers.
+    disks.set_rasterized(big)
     ax.add_collection(disks)
 
     xs, ys = corners[:, 0], corners[:, 1]
