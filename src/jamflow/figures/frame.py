@@ -163,17 +163,10 @@ COLOR_FLOPPY = "white"
 COLOR_LARGEST = "tab:red"
 # Muted colours for the other rigid clusters; no red, so the largest one stands out.
 _CLUSTER_PALETTE = (
-    "#8fb8de",
-    "#a6d8a0",
-    "#f2d58a",
-    "#c5a6db",
-    "#9fd9d6",
-    "#e3b38c",
-    "#b8c48a",
-    "#d9a6c5",
-    "#7f9fbf",
-    "#c9c9a0",
-)
+    # tab20's light colours without its light red and light grey, then two mid tones.
+    "#aec7e8", "#ffbb78", "#98df8a", "#c5b0d5", "#c49c94", "#f7b6d2", "#dbdb8d", "#9edae5",
+    "#17becf", "#bcbd22",
+)  # fmt: skip
 
 
 #: Above this many particles the disk and contact layers of PDFs are rasterised.
@@ -272,6 +265,9 @@ def packing_picture(
     vec = network.box.vectors
     frac = _fractional(network, pos)  # (N, 2) in [0, 1)
     big = n > RASTERIZE_ABOVE
+    # Line widths follow the disk size on paper (about 360 pt of plot width), so that large
+    # packings are not buried under their contact lines.
+    lw = min(1.0, 360.0 / (network.box.Lx + abs(network.box.xy)) / 20.0)
 
     # About 5 inches of plot width (the legend sits to the right); height follows the cell.
     aspect = network.box.Ly / (network.box.Lx + abs(network.box.xy))
@@ -305,9 +301,9 @@ def packing_picture(
         in_l = (vc[network.i] == largest) & (vc[network.j] == largest) & (largest >= 0)
         same_largest = in_l[keep]
         for mask, style, gid in (
-            (~is_mob & ~same_largest, {"colors": "0.25", "linewidths": 0.6}, "contacts"),
-            (~is_mob & same_largest, {"colors": "darkred", "linewidths": 1.0}, "contacts-largest"),
-            (is_mob, {"colors": "tab:orange", "linewidths": 1.0, "linestyles": "--"}, "mobilized"),
+            (~is_mob & ~same_largest, {"colors": "0.25", "linewidths": 0.6 * lw}, "contacts"),
+            (~is_mob & same_largest, {"colors": "darkred", "linewidths": lw}, "contacts-largest"),
+            (is_mob, {"colors": "tab:orange", "linewidths": lw, "linestyles": "--"}, "mobilized"),
         ):
             if mask.any():
                 lc = LineCollection(segs[mask], zorder=3, gid=gid, **style)
@@ -333,7 +329,7 @@ def packing_picture(
         offset_transform=ax.transData,
         facecolors=colors[idx],
         edgecolors=np.where(in_largest[idx, None], to_rgba("darkred"), to_rgba("0.2")),
-        linewidths=np.where(in_largest[idx], 1.2, 0.4),
+        linewidths=np.where(in_largest[idx], 1.2, 0.4) * lw,
         zorder=2,
         gid="particles",
     )
