@@ -607,3 +607,12 @@ def test_cli_registry_lists_figures():
     from jamflow.cli import COMMANDS
 
     assert COMMANDS["figures"][0] == "jamflow.commands.figures"
+
+
+def test_numeric_set_names_stay_labels(agg, tmp_path):
+    one = agg[agg["set"] == "I"].assign(set="1")
+    one.to_csv(tmp_path / "a.csv", index=False)
+    back = read_tables([tmp_path / "a.csv"])
+    assert back["set"].map(type).eq(str).all()
+    fig = F.fig2(back, tmp_path / "f")
+    assert "set 1 |" in fig.axes[0].get_title(loc="left")

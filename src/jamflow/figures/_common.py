@@ -101,10 +101,14 @@ def read_tables(paths: Sequence[str | Path]) -> pd.DataFrame:
         if not p.is_file():
             raise FileNotFoundError(f"table not found: {p}")
         if p.suffix.lower() in (".parquet", ".pq"):
-            parts.append(pd.read_parquet(p))
+            part = pd.read_parquet(p)
+            if "set" in part.columns:
+                part["set"] = part["set"].astype(str)
+            parts.append(part)
         else:
             try:
-                parts.append(pd.read_csv(p))
+                # Set names such as "I" or "1" are labels, never numbers.
+                parts.append(pd.read_csv(p, dtype={"set": str}))
             except pd.errors.EmptyDataError:
                 raise ValueError(f"table {p} is empty (no header line)") from None
     if not parts:
