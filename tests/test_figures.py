@@ -374,6 +374,7 @@ def test_fig1b_plots_every_two_contact_force(tmp_path):
     np.testing.assert_allclose(lines["theta_min"][0], [np.pi - 2 * np.arctan(0.1)] * 2)
     np.testing.assert_allclose(lines["finite-force"][1], [1e-7, 1e-7])
     assert ax.get_yscale() == "log"
+    assert "N = 13: 2 particles with exactly two contacts" in ax.get_title(loc="left")
 
 
 # -- packing picture ---------------------------------------------------------------------
@@ -531,6 +532,7 @@ def test_packing_picture_with_the_real_analysis(tmp_path):
 
 def test_network_npz_round_trip(tmp_path):
     net = hand_network()
+    net.meta.update({"set": "IV", "seed": 3, "strain": 0.125})
     res = fake_result(net.n_particles, net.n_contacts)
     F.save_network_npz(tmp_path / "n.npz", net, res)
     back, labels = F.load_network_npz(tmp_path / "n.npz")
@@ -539,6 +541,7 @@ def test_network_npz_round_trip(tmp_path):
     assert back.box == net.box
     np.testing.assert_array_equal(labels.rattler, res.rattler)
     assert labels.largest_cluster == 4
+    assert back.meta == {"set": "IV", "seed": 3, "strain": 0.125}
     np.savez(tmp_path / "bad.npz", positions=net.positions, radii=net.radii)
     with pytest.raises(ValueError, match="missing array.*box"):
         F.load_network_npz(tmp_path / "bad.npz")

@@ -176,8 +176,15 @@ def test_periodic_lattices_intact(kind, z):
     assert fr.n_clusters == (1 if z * n >= 3 * n - 2 else 0)
 
 
-@pytest.mark.parametrize("kind,k,l,mult", [("triangular", 2, 2, 1), ("triangular", 3, 2, 2),
-                                           ("square", 3, 2, 2), ("triangular", 3, 3, 2)])
+@pytest.mark.parametrize(
+    "kind,k,l,mult",
+    [
+        ("triangular", 2, 2, 1),
+        ("triangular", 3, 2, 2),
+        ("square", 3, 2, 2),
+        ("triangular", 3, 3, 2),
+    ],
+)
 @pytest.mark.parametrize("keep", [0.55, 0.7, 0.85])
 def test_diluted_lattices_consistency_and_shuffle_invariance(kind, k, l, mult, keep):
     rng = np.random.default_rng(int(keep * 100) + 7 * k + l)
@@ -208,8 +215,8 @@ def test_diluted_lattices_consistency_and_shuffle_invariance(kind, k, l, mult, k
         sh = pebble_game(n, edges[perm], k, l)
         assert sh.n_free_pebbles == res.n_free_pebbles
         np.testing.assert_array_equal(sh.stressed, res.stressed[perm])
-        same = (sh.vertex_cluster[:, None] == sh.vertex_cluster[None, :])
-        same_ref = (lab[:, None] == lab[None, :])
+        same = sh.vertex_cluster[:, None] == sh.vertex_cluster[None, :]
+        same_ref = lab[:, None] == lab[None, :]
         np.testing.assert_array_equal(same, same_ref)
         np.testing.assert_array_equal(sh.vertex_cluster >= 0, lab >= 0)
 

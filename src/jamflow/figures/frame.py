@@ -97,7 +97,7 @@ def fig1b(
     ax.set_ylabel(rf"normal force $|f_n|$ ({UNIT_FORCE})")
     head = title or f"Fig. 1b: two-contact particles, mu = {mu:g}"
     ax.set_title(
-        f"{head}\n{ids.size} particles with exactly two contacts, N = {network.n_particles}",
+        f"{head}\n{frame_caption(network)}: {ids.size} particles with exactly two contacts",
         fontsize=8.5,
         loc="left",
     )
@@ -361,15 +361,33 @@ def packing_picture(
     ax.legend(
         handles=legend, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False
     )
-    strain = network.meta.get("strain")
     head = title or "Packing with rigid clusters"
-    extra = f", strain = {float(strain):.4g}" if strain is not None else ""
     perc = getattr(result, "percolating", None)
-    extra += "" if perc is None else f", percolating = {bool(perc)}"
+    extra = "" if perc is None else f", percolating = {bool(perc)}"
     ax.set_title(
-        f"{head}\nN = {n}, contacts = {network.n_contacts}{extra}", fontsize=8.5, loc="left"
+        f"{head}\n{frame_caption(network)}, contacts = {network.n_contacts}{extra}",
+        fontsize=8.5,
+        loc="left",
     )
     return save(fig, stem)
+
+
+def frame_caption(network: ContactNetwork) -> str:
+    """Set, rate, seed, frame and strain of a frame, from whichever of them ``network.meta``
+    holds, and N."""
+    m = network.meta
+    parts = []
+    if "set" in m:
+        parts.append(f"set {m['set']}")
+    parts.append(f"N = {network.n_particles}")
+    if m.get("protocol") == "quasistatic":
+        parts.append("quasi-static")
+    elif "rate" in m:
+        parts.append(f"rate {float(m['rate']):.0e}")
+    for key, fmt in (("seed", "{}"), ("frame", "{}"), ("strain", "{:.4g}")):
+        if key in m:
+            parts.append(f"{key} {fmt.format(m[key])}")
+    return ", ".join(parts)
 
 
 # -- network files for the command line --------------------------------------------------
@@ -377,6 +395,7 @@ def packing_picture(
 _NETWORK_KEYS = ("positions", "radii", "box", "i", "j", "fn", "ft")
 _OPTIONAL_KEYS = ("branch", "shift", "masses", "velocities")
 _RESULT_KEYS = ("rattler", "vertex_cluster", "largest_cluster")
+_META_KEYS = ("set", "protocol", "rate", "seed", "frame", "strain", "mu")
 
 
 def save_network_npz(path: str | Path, network: ContactNetwork, result=None) -> None:
@@ -393,8 +412,9 @@ def save_network_npz(path: str | Path, network: ContactNetwork, result=None) -> 
         "branch": network.branch,
         "shift": network.shift,
     }
-    if "strain" in network.meta:
-        arrays["strain"] = np.array(float(network.meta["strain"]))
+    for key in _META_KEYS:
+        if key in network.meta:
+            arrays[f"meta_{key}"] = np.array(network.meta[key])
     if result is not None:
         arrays["rattler"] = np.asarray(result.rattler, bool)
         arrays["vertex_cluster"] = np.asarray(result.vertex_cluster, np.int64)
@@ -421,7 +441,7 @@ def load_network_npz(path: str | Path):
             raise ValueError(f"network file {path}: missing array(s) {', '.join(missing)}")
         kw = {k: z[k] for k in _NETWORK_KEYS}
         kw.update({k: z[k] for k in _OPTIONAL_KEYS if k in z.files})
-        meta = {"strain": float(z["strain"])} if "strain" in z.files else {}
+        meta = {k: z[f"meta_{k}"].item() for k in _META_KEYS if f"meta_{k}" in z.files}
         network = ContactNetwork.from_arrays(box=tuple(kw.pop("box")), meta=meta, **kw)
         labels = None
         present = [k for k in _RESULT_KEYS if k in z.files]
