@@ -606,10 +606,25 @@ def test_cli_errors_name_the_file(tmp_path):
     assert read_tables([tmp_path / "short.csv"]).attrs["source"].endswith("short.csv")
 
 
-def test_cli_registry_lists_figures():
-    from jamflow.cli import COMMANDS
+def test_jamflow_figures_through_the_cli(agg, tmp_path, monkeypatch, capsys):
+    import importlib.util
+    import types
 
-    assert COMMANDS["figures"][0] == "jamflow.commands.figures"
+    from jamflow import cli
+
+    # The parser imports every registered command; stand in for ones not merged yet.
+    for name, (module, _) in cli.COMMANDS.items():
+        if name != "figures" and importlib.util.find_spec(module) is None:
+            stub = types.ModuleType(module)
+            stub.add_arguments = lambda parser: None
+            stub.run = lambda args: 0
+            monkeypatch.setitem(sys.modules, module, stub)
+    agg.to_csv(tmp_path / "agg.csv", index=False)
+    argv = ["figures", "fig4", "--aggregate", str(tmp_path / "agg.csv")]
+    assert cli.main([*argv, "--out", str(tmp_path / "f4")]) == 0
+    assert_outputs(tmp_path / "f4")
+    assert cli.main(["figures", "fig2", "--aggregate", "nope.csv", "--out", "x"]) == 1
+    assert "jamflow figures: error: table not found: nope.csv" in capsys.readouterr().err
 
 
 def test_numeric_set_names_stay_labels(agg, tmp_path):
