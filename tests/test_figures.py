@@ -634,3 +634,19 @@ def test_numeric_set_names_stay_labels(agg, tmp_path):
     assert back["set"].map(type).eq(str).all()
     fig = F.fig2(back, tmp_path / "f")
     assert "set 1 |" in fig.axes[0].get_title(loc="left")
+
+
+def test_empty_epsilon_is_still_drawn(agg, frames, tmp_path):
+    # A table may leave epsilon empty (NaN) where it does not apply, as for mu = 0.
+    nan_eps = agg.copy()
+    nan_eps.loc[nan_eps["mu"] == 0.0, "epsilon"] = np.nan
+    fig = F.fig6(nan_eps, tmp_path / "f6")
+    curves = errorbars(fig.axes[0])
+    assert_curve(
+        curves["redundant_fraction|quasi-static"], expected(agg, "redundant_fraction", "Z", mu=0.0)
+    )
+    one = frames[(frames["set"] == "II") & (frames["epsilon"] == 1e-3)].assign(epsilon=np.nan)
+    fig = F.run_diagnostics(one, tmp_path / "d")
+    np.testing.assert_allclose(
+        lines_by_gid(fig.axes[0])["sxy"][1], one.sort_values("strain")["sxy"]
+    )

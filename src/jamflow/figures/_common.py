@@ -131,13 +131,20 @@ def select(df: pd.DataFrame, **conditions) -> pd.DataFrame:
         col_mask = np.zeros(len(df), dtype=bool)
         for v in vals:
             if isinstance(v, float) and pd.api.types.is_numeric_dtype(df[col]):
-                col_mask |= np.isclose(df[col].to_numpy(dtype=float), v, rtol=1e-9, atol=0.0)
+                col_mask |= same_value(df[col], v)
             else:
                 col_mask |= (df[col] == v).to_numpy()
         mask &= col_mask
     out = df.loc[mask]
     out.attrs = dict(df.attrs)
     return out
+
+
+def same_value(values, v: float) -> np.ndarray:
+    """Elementwise ``values == v`` for floats: close within 1e-9 relative, and NaN == NaN
+    (a table may leave epsilon empty where it does not apply, e.g. frictionless sets)."""
+    return np.isclose(np.asarray(values, dtype=float), float(v), rtol=1e-9, atol=0.0,
+                      equal_nan=True)  # fmt: skip
 
 
 # -- labels ------------------------------------------------------------------------------

@@ -28,6 +28,7 @@ from jamflow.figures._common import (
     group_labels,
     new_figure,
     plot_binned,
+    same_value,
     save,
     sci,
     select,
@@ -64,7 +65,7 @@ def _panel_title(ax, letter: str | None, text: str, sub: pd.DataFrame) -> None:
 def _groups(sub: pd.DataFrame) -> tuple[list[tuple], list[str], list[pd.DataFrame]]:
     """Split ``sub`` by :data:`GROUP_COLS`, ordered by protocol then descending rate."""
     keys, frames = [], []
-    for key, g in sub.groupby(list(GROUP_COLS), sort=True):
+    for key, g in sub.groupby(list(GROUP_COLS), sort=True, dropna=False):
         keys.append(key)
         frames.append(g)
     order = sorted(
@@ -294,11 +295,11 @@ def _fig5_pressure_panel(ax, s: pd.DataFrame, cluster: str, letter: str, mu: flo
         ax.set_title(title, fontsize=8.5, loc="left")
         return
     eps_present = sorted(s["epsilon"].unique(), reverse=True)
-    eps_show = [e for e in eps_present if epsilons is None or np.isclose(epsilons, e).any()]
+    eps_show = [e for e in eps_present if epsilons is None or same_value(epsilons, e).any()]
     colors = _eps_colors(eps_show)
     # The pressure comes from the simulation, not the analysis: it is the same at every
     # epsilon, so draw it once (from the first epsilon's rows).
-    p = s[np.isclose(s["epsilon"], eps_present[0])].sort_values("strain")
+    p = s[same_value(s["epsilon"], eps_present[0])].sort_values("strain")
     pr = p["pressure"].to_numpy(dtype=float)
     (line,) = ax.plot(p["strain"], pr, color="k", lw=1.5, label="$P$", gid="pressure")
     if np.any(pr > 0):
@@ -315,7 +316,7 @@ def _fig5_pressure_panel(ax, s: pd.DataFrame, cluster: str, letter: str, mu: flo
     twin.set_ylabel(f"{QUANTITY_LABEL.get(cluster, cluster)} (rigid-cluster fraction)")
     fraction_ylim(twin, s[cluster])
     for e in eps_show:
-        g = s[np.isclose(s["epsilon"], e)].sort_values("strain")
+        g = s[same_value(s["epsilon"], e)].sort_values("strain")
         twin.plot(
             g["strain"],
             g[cluster],
@@ -369,11 +370,11 @@ def fig5(
         eps_show = [
             e
             for e in sorted(sa["epsilon"].unique(), reverse=True)
-            if epsilons is None or np.isclose(epsilons, e).any()
+            if epsilons is None or same_value(epsilons, e).any()
         ]
         colors = _eps_colors(eps_show)
         for e in eps_show:
-            g = sa[np.isclose(sa["epsilon"], e)].sort_values("strain")
+            g = sa[same_value(sa["epsilon"], e)].sort_values("strain")
             ax_b.plot(
                 g["strain"],
                 g["n_m"],

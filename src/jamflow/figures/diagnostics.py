@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from jamflow.figures._common import (
@@ -27,6 +26,7 @@ from jamflow.figures._common import (
     fraction_ylim,
     new_figure,
     rate_label,
+    same_value,
     save,
 )
 
@@ -80,7 +80,7 @@ def run_diagnostics(frames: pd.DataFrame, stem: str | Path, *, title: str | None
     first = frames.iloc[0]
     eps_values = sorted(frames["epsilon"].unique(), reverse=True)
     multi_eps = len(eps_values) > 1
-    base = frames[np.isclose(frames["epsilon"], eps_values[0])].sort_values("strain")
+    base = frames[same_value(frames["epsilon"], eps_values[0])].sort_values("strain")
     strain = base["strain"].to_numpy(dtype=float)
 
     ax = axes[0]
@@ -110,7 +110,7 @@ def run_diagnostics(frames: pd.DataFrame, stem: str | Path, *, title: str | None
 
     styles = ("-", "--", "-.", ":")
     for k, e in enumerate(eps_values):
-        g = frames[np.isclose(frames["epsilon"], e)].sort_values("strain")
+        g = frames[same_value(frames["epsilon"], e)].sort_values("strain")
         ls = styles[k % len(styles)]
         tag = f", {eps_label(e)}" if multi_eps else ""
         gt = f"|{e:g}"
