@@ -650,3 +650,62 @@ def test_empty_epsilon_is_still_drawn(agg, frames, tmp_path):
     np.testing.assert_allclose(
         lines_by_gid(fig.axes[0])["sxy"][1], one.sort_values("strain")["sxy"]
     )
+
+
+def write_run(path, network, attrs):
+    """A one-frame run file holding ``network`` (the fields the format needs)."""
+    from jamflow.runfile import FrameData, RunWriter
+
+    n, c = network.n_particles, network.n_contacts
+    arrays = {
+        "id": np.arange(1, n + 1), "type": np.ones(n), "radius": network.radii,
+        "mass": np.ones(n), "pos": network.positions, "image": np.zeros((n, 2)),
+        "vel": np.zeros((n, 2)), "omega": np.zeros(n), "force": np.zeros((n, 2)),
+        "torque": np.zeros(n), "ci": network.i, "cj": network.j, "fn": network.fn,
+        "ft": network.ft, "branch": network.branch, "shift": network.shift,
+    }  # fmt: skip
+    assert c == len(arrays["ci"])
+    with RunWriter.create(path, attrs) as w:
+        w.append(FrameData(index=0, strain=0.25, step=100, box=network.box, arrays=arrays))
+
+
+def test_cli_frame_figures_from_a_run_file(tmp_path, monkeypatch):
+    pytest.importorskip("jamflow.runfile")
+    seen = {}
+    real_fig1b, real_packing = F.fig1b, F.packing_picture
+
+    def spy_fig1b(network, stem, **kw):
+        seen["fig1b"] = (network, kw)
+        return real_fig1b(network, stem, **kw)
+
+    def spy_packing(network, result, stem, **kw):
+        seen["packing"] = (network, result)
+        return real_packing(network, result, stem, **kw)
+
+    monkeypatch.setattr(F, "fig1b", spy_fig1b)
+    monkeypatch.setattr(F, "packing_picture", spy_packing)
+    attrs = {"params": {"mu": 1.0, "N": 36}, "protocol": "quasistatic", "rate": 0.0,
+             "seed": 3, "set": "II"}  # fmt: skip
+    write_run(tmp_path / "lat.h5", lattice_network(), attrs)
+    argv = ["packing", "--run", str(tmp_path / "lat.h5"), "--frame", "-1", "--epsilon", "1e-12"]
+    assert run_cli([*argv, "--out", str(tmp_path / "p")]) == 0
+    assert_outputs(tmp_path / "p")
+    network, result = seen["packing"]
+    assert {k: network.meta[k] for k in ("set", "seed", "protocol", "mu")} == {
+        "set": "II", "seed": 3, "protocol": "quasistatic", "mu": 1.0,
+    }  # fmt: skip
+    # The frame was analysed with the run's mu = 1: the sticking lattice is one rigid cluster.
+    assert result.percolating and np.all(result.vertex_cluster == result.largest_cluster)
+    write_run(tmp_path / "hand.h5", hand_network(), {**attrs, "params": {"mu": 0.1}})
+    argv = ["fig1b", "--run", str(tmp_path / "hand.h5"), "--contacts", "geometric"]
+    assert run_cli([*argv, "--out", str(tmp_path / "f1")]) == 0
+    assert_outputs(tmp_path / "f1")
+    network, kw = seen["fig1b"]
+    assert kw["mu"] == 0.1 and network.meta["strain"] == 0.25
+    np.testing.assert_array_equal(kw["counted"], network.contact_mask("geometric"))
+    with pytest.raises(ValueError, match="frame 5 out of range"):
+        run_cli(["fig1b", "--run", str(tmp_path / "hand.h5"), "--frame", "5", "--out", "x"])
+    attrs.pop("params")
+    write_run(tmp_path / "nomu.h5", hand_network(), attrs)
+    with pytest.raises(KeyError, match="records no friction coefficient 'mu'"):
+        run_cli(["fig1b", "--run", str(tmp_path / "nomu.h5"), "--out", str(tmp_path / "x")])

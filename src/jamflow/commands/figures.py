@@ -2,11 +2,13 @@
 
 Examples::
 
-    jamflow figures fig2 --aggregate results/aggregate/by_Z_mu.csv --out results/figures/fig2
+    jamflow figures fig2 --aggregate results/aggregate/binned.csv --out results/figures/fig2
     jamflow figures fig5 --frames results/II/quasistatic/rate~0/seed~1/frames.csv --out fig5
     jamflow figures diagnostics --frames frames.csv --out results/figures/diag/run1
     jamflow figures diagnostics --frames a.csv b.csv --each --out results/figures/diag/
-    jamflow figures packing --network frame.npz --out packing
+    jamflow figures packing --run results/IV/quasistatic/rate~0/seed~1/run.h5 --frame -1 \\
+        --epsilon 1e-8 --weak-as-sliding --out packing
+    jamflow figures fig1b --network frame.npz --mu 0.1 --out fig1b
     jamflow figures all --aggregate agg.csv --frames frames.csv --outdir results/figures
 
 Every figure is written as ``<out>.png`` and ``<out>.pdf``. Tables may be CSV or Parquet and
@@ -87,23 +89,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         ("packing", "one frame's packing with rigid clusters coloured"),
     ):
         p = sub.add_parser(name, help=text)
-        p.add_argument(
-            "--network",
-            required=True,
-            help=".npz written by jamflow.figures.save_network_npz (optionally with labels)",
+        src = p.add_mutually_exclusive_group(required=True)
+        src.add_argument("--run", help="a run file (HDF5) written by jamflow simulate/ingest")
+        src.add_argument(
+            "--network", help=".npz from jamflow.figures.save_network_npz (optionally labelled)"
         )
-        p.add_argument("--mu", type=float, required=(name == "fig1b"), default=None)
+        p.add_argument("--frame", type=int, default=-1, help="frame of --run (default: last)")
+        p.add_argument("--mu", type=float, default=None, help="default: the run's parameter set")
+        # The analysis settings; fig1b uses only --contacts (which contacts count).
         p.add_argument(
             "--contacts",
             choices=("geometric", "force"),
             default="geometric",
             help="which contacts count (default geometric)",
         )
-        if name == "packing":
-            p.add_argument("--epsilon", type=float, default=None)
-            p.add_argument("--weak-as-sliding", action="store_true")
-            p.add_argument("--k", type=int, default=3)
-            p.add_argument("--l", type=int, default=2)
+        p.add_argument("--epsilon", type=float, default=None, help="default: the SI's for mu")
+        p.add_argument("--weak-as-sliding", action="store_true")
+        p.add_argument("--k", type=int, default=None)
+        p.add_argument("--l", type=int, default=None)
+        p.add_argument("--title", default=None)
         _add_out(p)
 
     p = sub.add_parser("all", help="Figs. 2, 3, 4, 6 (aggregate) and 5 (frames) into --outdir")
@@ -112,25 +116,48 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--outdir", required=True)
 
 
-def _labels_for_packing(args, network, labels):
-    """The per-particle labels: from the file, else by running the lead's frame analysis."""
+def _load_frame(args):
+    """``(network, labels or None, mu or None)`` from ``--run``/``--frame`` or ``--network``.
+
+    From a run file, ``mu`` defaults to the run's parameter set and the run's identity (set,
+    protocol, rate, seed) goes into ``network.meta`` for the picture's caption.
+    """
+    from jamflow import figures as F
+
+    if args.network:
+        network, labels = F.load_network_npz(args.network)
+        mu = args.mu if args.mu is not None else network.meta.get("mu")
+        return network, labels, mu
+    from jamflow.runanalysis import _run_identity
+    from jamflow.runfile import open_run
+
+    with open_run(args.run) as run:
+        try:
+            network = run.frame(args.frame).network
+        except IndexError as exc:
+            raise ValueError(str(exc)) from None
+        attrs = dict(run.attrs)
+    mu = args.mu
+    if mu is None:
+        mu = (attrs.get("params") or {}).get("mu")
+        if mu is None:
+            raise KeyError(f"{args.run}: the run records no friction coefficient 'mu'; pass --mu")
+    ident = _run_identity(attrs)
+    network.meta.update({k: ident[k] for k in ("set", "protocol", "rate", "seed")})
+    network.meta.update(frame=network.meta.get("index", args.frame), mu=float(mu))
+    return network, None, float(mu)
+
+
+def _labels_for_packing(args, network, labels, mu):
+    """The per-particle labels: from the file, else by running the frame analysis."""
     if labels is not None:
         return labels
-    try:
-        from jamflow.analysis import AnalysisParams, analyze_frame
-    except ImportError:
-        raise ValueError(
-            f"network file {args.network} holds no labels (rattler, vertex_cluster, "
-            "largest_cluster) and jamflow.analysis is not available to compute them"
-        ) from None
-    missing = [k for k in ("mu", "epsilon") if getattr(args, k) is None]
-    if missing:
-        raise ValueError(
-            f"network file {args.network} holds no labels; give --{' and --'.join(missing)} "
-            "to compute them"
-        )
+    if mu is None:
+        raise ValueError(f"{args.network}: no labels and no mu stored; give --mu to analyse it")
+    from jamflow.analysis import AnalysisParams, analyze_frame
+
     params = AnalysisParams(
-        mu=args.mu,
+        mu=mu,
         epsilon=args.epsilon,
         weak_as_sliding=args.weak_as_sliding,
         k=args.k,
@@ -196,11 +223,15 @@ def run(args: argparse.Namespace) -> int:
             return 0
         F.run_diagnostics(frames, args.out)
     elif fig in ("fig1b", "packing"):
-        network, labels = F.load_network_npz(args.network)
+        network, labels, mu = _load_frame(args)
         if fig == "fig1b":
-            F.fig1b(network, args.out, mu=args.mu, counted=network.contact_mask(args.contacts))
+            if mu is None:
+                raise ValueError(f"{args.network}: no mu stored; give --mu for theta_min")
+            counted = network.contact_mask(args.contacts)
+            F.fig1b(network, args.out, mu=mu, counted=counted, title=args.title)
         else:
-            F.packing_picture(network, _labels_for_packing(args, network, labels), args.out)
+            result = _labels_for_packing(args, network, labels, mu)
+            F.packing_picture(network, result, args.out, title=args.title)
     elif fig == "all":
         outdir = Path(args.outdir)
         agg = F.read_tables(args.aggregate)

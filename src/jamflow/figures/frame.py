@@ -380,6 +380,8 @@ def frame_caption(network: ContactNetwork) -> str:
     if "set" in m:
         parts.append(f"set {m['set']}")
     parts.append(f"N = {network.n_particles}")
+    if "mu" in m:
+        parts.append(f"mu = {float(m['mu']):g}")
     if m.get("protocol") == "quasistatic":
         parts.append("quasi-static")
     elif "rate" in m:
