@@ -18,6 +18,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "simulate": ("jamflow.commands.simulate", "run one LAMMPS shear simulation into a run file"),
     "ingest": ("jamflow.commands.ingest", "read existing LAMMPS dumps into a run file"),
     "aggregate": ("jamflow.commands.aggregate", "bin per-frame tables by Z_mu, Z_NR, Z or strain"),
+    "figures": ("jamflow.commands.figures", "draw the SI figures and per-run diagnostics"),
 }
 
 
