@@ -175,7 +175,7 @@ class Campaign:
             if ranks < 1:
                 raise ConfigError(f"{where}.ranks: must be >= 1, got {ranks}")
             params = ps.to_dict()
-            params["name"] = str(name)
+            params.pop("name")  # the set is known by the entry's name (its directory)
             entries[str(name)] = Entry(
                 name=str(name), set=str(set_name), protocol=protocol, rates=rates,
                 seeds=seeds, strain_max=strain_max,

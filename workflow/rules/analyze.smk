@@ -12,7 +12,7 @@ rule analyze:
     log:
         "logs/{entry}/{protocol}/rate~{rate}/seed~{seed}/{akey}/analyze.log",
     benchmark:
-        "benchmarks/{entry}/{protocol}/rate~{rate}/seed~{seed}/{akey}/analyze.tsv"
+        "results/benchmarks/{entry}/{protocol}/rate~{rate}/seed~{seed}/{akey}/analyze.tsv"
     threads: 1
     resources:
         mem_mb=lambda w: 500 + entry_of(w).parameters["N"] // 5,

@@ -24,7 +24,7 @@ rule prepare:
     log:
         "logs/{entry}/prepare/seed~{seed}.log",
     benchmark:
-        "benchmarks/{entry}/prepare/seed~{seed}.tsv"
+        "results/benchmarks/{entry}/prepare/seed~{seed}.tsv"
     threads: 1
     resources:
         mem_mb=1000,

@@ -18,7 +18,7 @@ rule simulate:
     log:
         "logs/{entry}/{protocol}/rate~{rate}/seed~{seed}/simulate.log",
     benchmark:
-        "benchmarks/{entry}/{protocol}/rate~{rate}/seed~{seed}/simulate.tsv"
+        "results/benchmarks/{entry}/{protocol}/rate~{rate}/seed~{seed}/simulate.tsv"
     threads: lambda w: entry_of(w).ranks
     resources:
         tasks=lambda w: entry_of(w).ranks,
