@@ -114,3 +114,47 @@ def test_quasistatic_resume_continues_the_same_trajectory(tmp_path):
         for fa, fb in zip(a, b, strict=True):
             assert fa.meta["relax_steps"] == fb.meta["relax_steps"]
             _assert_same(fa, fb, atol=1e-12)
+
+
+def _lammps_processes_in(workdir: Path) -> list[int]:
+    """PIDs of processes whose working directory is ``workdir`` (LAMMPS runs there)."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            if Path(os.readlink(entry / "cwd")) == workdir.resolve():
+                pids.append(int(entry.name))
+        except OSError:
+            continue
+    return pids
+
+
+def test_sigterm_to_jamflow_stops_lammps_and_the_run_resumes(tmp_path):
+    """Snakemake and Slurm stop a job with SIGTERM to jamflow alone: no LAMMPS may outlive it."""
+    out = tmp_path / "term.h5"
+    cmd = [sys.executable, "-m", "jamflow.commands.simulate", "--set", "I", "--seed", "3",
+           "--protocol", "finite_rate", "--rate", "1e-4", "--strain-max", str(STRAIN),
+           "--frame-interval", "1e-3", "--N", "64", "--set-override", "prep_anneal_steps=200",
+           "--out", str(out), "--quiet"]
+    env = dict(os.environ, PYTHONPATH=SRC + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.Popen(cmd, env=env)
+    workdir = out.with_name(out.stem + ".lammps")
+    markers = workdir / "frames.txt"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if markers.exists() and markers.read_text().count("FRAME") >= 4:
+            break
+        assert proc.poll() is None, "the run finished before it could be stopped"
+        time.sleep(0.01)
+    assert _lammps_processes_in(workdir), "LAMMPS should be running in the work directory"
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=30) == 143
+    time.sleep(0.5)
+    assert _lammps_processes_in(workdir) == []
+    with open_run(out) as run:
+        n = len(run)
+        assert run.attrs["status"] == "failed" and 1 <= n < 11
+    run_simulation("I", strain_max=STRAIN, out=out, resume=True, **KW)
+    with open_run(out) as run:
+        assert run.complete and len(run) == 11

@@ -17,12 +17,14 @@ from __future__ import annotations
 import ctypes
 import json
 import math
+import os
 import re
 import shlex
 import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from importlib import resources
@@ -309,7 +311,22 @@ def resume_input(ps: ParameterSet, seed: int, plan: Plan, frame: int, step: int,
 
 # ----------------------------------------------------------------------------- running
 def find_lmp() -> str:
-    """The ``lmp`` executable: next to this Python (the venv), else on PATH."""
+    """The ``lmp`` executable: the PyPI wheel's binary, else ``lmp`` next to Python or on PATH.
+
+    The wheel's ``lmp`` entry point is a Python wrapper that starts the real binary as a child
+    of its own; run the binary directly (with the wrapper's library path, see
+    :func:`lammps_env`) so that killing jamflow also kills LAMMPS and leaves no orphan.
+    """
+    try:
+        import importlib.util
+
+        spec = importlib.util.find_spec("lammps")
+        if spec is not None and spec.origin:
+            binary = Path(spec.origin).with_name("lmp")
+            if binary.exists() and os.access(binary, os.X_OK):
+                return str(binary)
+    except (ImportError, ValueError):
+        pass
     cand = Path(sys.executable).with_name("lmp")
     if cand.exists():
         return str(cand)
@@ -317,6 +334,24 @@ def find_lmp() -> str:
     if not found:
         raise FileNotFoundError("the LAMMPS executable 'lmp' is not in the venv or on PATH")
     return found
+
+
+def lammps_env() -> dict[str, str]:
+    """Environment for LAMMPS: the pip ``mpich`` library directory on LD_LIBRARY_PATH, as the
+    wheel's own ``lmp`` wrapper sets it (the binary fails on ``libmpi.so.12`` without it)."""
+    env = dict(os.environ)
+    try:
+        from importlib import metadata
+
+        libs = [p for p in (metadata.files("mpich") or []) if "libmpi.so" in str(p)]
+        if libs:
+            mpi_lib = str(Path(libs[0].locate()).parent)
+            old = env.get("LD_LIBRARY_PATH", "")
+            if mpi_lib not in old.split(os.pathsep):
+                env["LD_LIBRARY_PATH"] = f"{old}{os.pathsep}{mpi_lib}" if old else mpi_lib
+    except Exception:  # noqa: BLE001 - no pip mpich: LAMMPS from conda or a module system
+        pass
+    return env
 
 
 def lammps_command(input_name: str, ranks: int = 1, mpi_launcher: str = "mpirun",
@@ -341,6 +376,14 @@ def lammps_command(input_name: str, ranks: int = 1, mpi_launcher: str = "mpirun"
             raise FileNotFoundError(f"MPI launcher {prefix[0]!r} not found")
         prefix[0] = str(venv_bin)
     return prefix + cmd
+
+
+class Terminated(BaseException):
+    """jamflow received SIGTERM while LAMMPS ran."""
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated(f"terminated by signal {signum}")
 
 
 def _die_with_parent() -> None:  # pragma: no cover - runs in the child
@@ -389,7 +432,13 @@ def run_lammps(input_text: str, input_name: str, workdir: Path, label: str, rank
         out.write(f"\n# jamflow: {shlex.join(cmd)}\n".encode())
         out.flush()
         proc = subprocess.Popen(cmd, cwd=workdir, stdout=out, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, preexec_fn=_die_with_parent)
+                                stdin=subprocess.DEVNULL, preexec_fn=_die_with_parent,
+                                env=lammps_env())
+        # SIGTERM (how Snakemake and Slurm stop a job) would end Python without cleanup;
+        # turn it into an exception so LAMMPS is stopped and the stored frames stay valid
+        previous = None
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.signal(signal.SIGTERM, _raise_terminated)
         try:
             while proc.poll() is None:
                 if on_poll is not None:
@@ -399,6 +448,9 @@ def run_lammps(input_text: str, input_name: str, workdir: Path, label: str, rank
             proc.kill()
             proc.wait()
             raise
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGTERM, previous)
     rc = proc.returncode
     if rc != 0:
         err = lammps_error(workdir) or "no ERROR line (killed?)"

@@ -47,7 +47,13 @@ def _parameter_set(args):
 
 
 def run(args: argparse.Namespace) -> int:
-    from jamflow.simulate import SimulationError, fresh_input, make_plan, run_simulation
+    from jamflow.simulate import (
+        SimulationError,
+        Terminated,
+        fresh_input,
+        make_plan,
+        run_simulation,
+    )
 
     ps = _parameter_set(args)  # validated before LAMMPS starts
     if args.print_input:
@@ -65,6 +71,10 @@ def run(args: argparse.Namespace) -> int:
     except SimulationError as exc:
         print(f"jamflow simulate: error: {exc}", file=sys.stderr)
         return 1
+    except Terminated:
+        print(f"jamflow simulate: terminated; {args.out} keeps its complete frames and "
+              "continues with --resume", file=sys.stderr)
+        return 143
     return 0
 
 
