@@ -3,7 +3,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 CORES ?= 2
 
-.PHONY: setup campaign test lint dryrun clean
+.PHONY: setup campaign test docs-figures clean
 
 # Create the virtual environment and install jamflow with LAMMPS, Snakemake and the test tools.
 $(VENV)/.installed: pyproject.toml
@@ -22,6 +22,11 @@ campaign: setup
 test: setup
 	PATH="$(abspath $(VENV))/bin:$$PATH" $(VENV)/bin/ruff check src tests benchmarks
 	PATH="$(abspath $(VENV))/bin:$$PATH" $(PY) -m pytest -q
+
+# Copy the default campaign's figures into docs/figures/ (committed, shown in the README).
+docs-figures:
+	mkdir -p docs/figures
+	cp results/figures/*.png docs/figures/
 
 clean:
 	rm -rf results logs .snakemake

@@ -17,25 +17,16 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from jamflow._graph import incidence
+
 
 @njit(cache=True)
 def _windings(n, ci, cj, sx, sy, label, n_clusters):
     m = ci.size
-    off = np.zeros(n + 1, np.int64)
+    inside = np.empty(m, np.bool_)
     for c in range(m):
-        if label[ci[c]] >= 0 and label[ci[c]] == label[cj[c]]:
-            off[ci[c] + 1] += 1
-            off[cj[c] + 1] += 1
-    for v in range(n):
-        off[v + 1] += off[v]
-    fill = off[:-1].copy()
-    inc = np.empty(off[n], np.int64)
-    for c in range(m):
-        if label[ci[c]] >= 0 and label[ci[c]] == label[cj[c]]:
-            inc[fill[ci[c]]] = c
-            fill[ci[c]] += 1
-            inc[fill[cj[c]]] = c
-            fill[cj[c]] += 1
+        inside[c] = label[ci[c]] >= 0 and label[ci[c]] == label[cj[c]]
+    off, inc = incidence(n, ci, cj, inside)
     seen = np.zeros(n, np.bool_)
     ix = np.zeros(n, np.int64)
     iy = np.zeros(n, np.int64)

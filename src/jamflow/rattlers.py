@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from jamflow._graph import incidence
 from jamflow.network import ContactNetwork
 
 
@@ -30,24 +31,8 @@ def min_contact_angle(mu: float) -> float:
 @njit(cache=True)
 def _remove_rattlers(n, ci, cj, bx, by, counted, min_contacts, theta_min, check_angle):
     m = ci.size
-    deg = np.zeros(n, np.int64)
-    off = np.zeros(n + 1, np.int64)
-    for c in range(m):
-        if counted[c]:
-            off[ci[c] + 1] += 1
-            off[cj[c] + 1] += 1
-    for v in range(n):
-        off[v + 1] += off[v]
-    fill = off[:-1].copy()
-    inc = np.empty(off[n], np.int64)
-    for c in range(m):
-        if counted[c]:
-            inc[fill[ci[c]]] = c
-            fill[ci[c]] += 1
-            inc[fill[cj[c]]] = c
-            fill[cj[c]] += 1
-            deg[ci[c]] += 1
-            deg[cj[c]] += 1
+    off, inc = incidence(n, ci, cj, counted)
+    deg = off[1:] - off[:-1]
     alive = counted.copy()
     rattler = np.zeros(n, np.bool_)
     queue = np.empty(n + 2 * m + 1, np.int64)

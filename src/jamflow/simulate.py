@@ -574,25 +574,7 @@ def run_simulation(
         (workdir / DATA_FILE).write_text(initial_data(ps, seed))
         input_name = "run.in"
         (workdir / "frames.txt").write_text("")
-        writer = RunWriter.create(out, {
-            "params": ps.to_dict(),
-            "set_name": ps.name,
-            "protocol": plan.protocol,
-            "rate": plan.rate,
-            "seed": seed,
-            "strain_max": plan.strain_max,
-            "frame_interval": plan.frame_strain,
-            "frame_steps": plan.frame_steps,
-            "n_frames_target": plan.n_frames,
-            "damping": ps.damping,
-            "eta_mass_scaled": ps.eta_mass_scaled,
-            "preparation": preparation_info(ps),
-            "jamflow_version": __version__,
-            "lammps_version": "unknown",
-            "lammps_input": text,
-            "lammps_resume_inputs": [],
-            "workdir": str(workdir),
-        })
+        writer = RunWriter.create(out, run_attrs(ps, seed, plan, workdir, lammps_input=text))
     else:
         last = start_frame - 1
         if start_frame >= plan.n_frames:
@@ -683,6 +665,32 @@ def run_simulation(
     return out
 
 
+def run_attrs(ps: ParameterSet, seed: int, plan: Plan, workdir: Path, **extra: Any
+              ) -> dict[str, Any]:
+    """The attributes a new run file starts with; ``extra`` adds or replaces entries."""
+    attrs = {
+        "params": ps.to_dict(),
+        "set_name": ps.name,
+        "protocol": plan.protocol,
+        "rate": plan.rate,
+        "seed": seed,
+        "strain_max": plan.strain_max,
+        "frame_interval": plan.frame_strain,
+        "frame_steps": plan.frame_steps,
+        "n_frames_target": plan.n_frames,
+        "damping": ps.damping,
+        "eta_mass_scaled": ps.eta_mass_scaled,
+        "preparation": preparation_info(ps),
+        "jamflow_version": __version__,
+        "lammps_version": "unknown",
+        "lammps_input": "",
+        "lammps_resume_inputs": [],
+        "workdir": str(workdir),
+    }
+    attrs.update(extra)
+    return attrs
+
+
 def prepare_packing(
     param_set: str | ParameterSet,
     seed: int,
@@ -741,27 +749,14 @@ def _start_from_packing(packing: Path, out: Path, workdir: Path, ps: ParameterSe
         f0 = prep.frame(0)
     frame = FrameData(index=0, strain=0.0, step=f0.step, box=f0.box, arrays=dict(f0.arrays),
                       meta=dict(f0.meta), origin=f0.origin)
-    writer = RunWriter.create(out, {
-        "params": ps.to_dict(),
-        "set_name": ps.name,
-        "protocol": plan.protocol,
-        "rate": plan.rate,
-        "seed": seed,
-        "strain_max": plan.strain_max,
-        "frame_interval": plan.frame_strain,
-        "frame_steps": plan.frame_steps,
-        "n_frames_target": plan.n_frames,
-        "damping": ps.damping,
-        "eta_mass_scaled": ps.eta_mass_scaled,
-        "preparation": attrs.get("preparation", preparation_info(ps)),
-        "preparation_result": attrs.get("preparation_result", {}),
-        "packing": str(packing),
-        "jamflow_version": __version__,
-        "lammps_version": attrs.get("lammps_version", "unknown"),
-        "lammps_input": attrs.get("lammps_input", ""),
-        "lammps_resume_inputs": [],
-        "workdir": str(workdir),
-    })
+    writer = RunWriter.create(out, run_attrs(
+        ps, seed, plan, workdir,
+        preparation=attrs.get("preparation", preparation_info(ps)),
+        preparation_result=attrs.get("preparation_result", {}),
+        packing=str(packing),
+        lammps_version=attrs.get("lammps_version", "unknown"),
+        lammps_input=attrs.get("lammps_input", ""),
+    ))
     writer.append(frame)
     tag = plan.frame_tag(0, f0.step)
     shutil.copy(restart, workdir / "restarts" / f"frame.{tag}.restart")

@@ -26,24 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-
-@njit(cache=True)
-def build_incidence(n, eu, ev):
-    """CSR incidence lists of an edge list. Returns ``(off (n+1,), inc (2E,))``."""
-    m = eu.size
-    deg = np.zeros(n + 1, np.int64)
-    for e in range(m):
-        deg[eu[e] + 1] += 1
-        deg[ev[e] + 1] += 1
-    off = np.cumsum(deg)
-    fill = off[:-1].copy()
-    inc = np.empty(2 * m, np.int64)
-    for e in range(m):
-        inc[fill[eu[e]]] = e
-        fill[eu[e]] += 1
-        inc[fill[ev[e]]] = e
-        fill[ev[e]] += 1
-    return off, inc
+from jamflow._graph import incidence
 
 
 @njit(cache=True)
@@ -141,7 +124,7 @@ def play(n, eu, ev, k, l):
     Returns ``(independent (E,), stressed (E,), peb (n,), tail (E,), head (E,), off, inc)``.
     """
     m = eu.size
-    off, inc = build_incidence(n, eu, ev)
+    off, inc = incidence(n, eu, ev, np.ones(m, np.bool_))
     peb = np.full(n, k, np.int64)
     active = np.zeros(m, np.bool_)
     tail = eu.copy()
@@ -280,28 +263,13 @@ def rigid_components(n, eu, ev, k, l, active, peb, tail, head, off, inc):
         a_mark = 2 * test + 2
         for q in range(nr):
             inset[queue[q]] = r_mark
-        # ancestors of R through pebble-less, unlabelled vertices (reverse breadth-first search)
+        # ancestors of R through pebble-less, unlabelled vertices: a reverse breadth-first
+        # search whose queue is R (queue[:nr]) followed by the ancestors found (anc[:na])
         na = 0
-        qh = 0
-        # seed with in-neighbours of R
-        for q in range(nr):
-            x = queue[q]
-            for p in range(off[x], off[x + 1]):
-                f = inc[p]
-                if not active[f] or head[f] != x:
-                    continue
-                w = tail[f]
-                if inset[w] == r_mark or inset[w] == a_mark:
-                    continue
-                if peb[w] > 0 or label[w] != -1:
-                    continue
-                inset[w] = a_mark
-                excluded[w] = False
-                anc[na] = w
-                na += 1
-        while qh < na:
-            x = anc[qh]
-            qh += 1
+        h = 0
+        while h < nr + na:
+            x = queue[h] if h < nr else anc[h - nr]
+            h += 1
             for p in range(off[x], off[x + 1]):
                 f = inc[p]
                 if not active[f] or head[f] != x:
