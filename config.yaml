@@ -1,8 +1,9 @@
-# The default jamflow campaign: every SI figure from small systems, in minutes on a 2-core laptop.
+# The default jamflow campaign: every SI figure from small systems, on a 2-core laptop.
 #   snakemake --cores 2
-# Table I's sets at N = 256 (N = 128 for the frictionless reference), two seeds, finite-rate shear
-# at three rates and quasi-static shear with a coarse strain step. The full SI campaign is
-# config/paper.yaml. Every key is described in workflow/schemas/config.schema.yaml.
+# Table I's sets at N = 256: finite-rate shear at three rates (two seeds each) and quasi-static
+# shear with a coarse strain step and a capped relaxation (one seed each; frames that hit the
+# cap are flagged converged = False in the tables). The full SI campaign is config/paper.yaml.
+# Every key is described in workflow/schemas/config.schema.yaml.
 
 seeds: [1, 2]
 
@@ -10,37 +11,43 @@ campaign:
   I:                      # mu = 1, finite rate (SI Fig. 2)
     set: I
     protocol: finite_rate
-    rates: [2.0e-3, 5.0e-4, 1.0e-4]
+    rates: [2.0e-3, 1.0e-3, 5.0e-4]
     N: 256
-    strain_max: 0.4
+    strain_max: 0.5
     frame_interval: 0.01
   III:                    # mu = 0.1, finite rate (SI Fig. 3)
     set: III
     protocol: finite_rate
-    rates: [2.0e-3, 5.0e-4, 1.0e-4]
+    rates: [2.0e-3, 1.0e-3, 5.0e-4]
     N: 256
-    strain_max: 0.4
+    strain_max: 0.5
     frame_interval: 0.01
   II:                     # mu = 1, quasi-static (SI Figs. 5c, 6b)
     set: II
     protocol: quasistatic
     N: 256
-    strain_max: 0.4
-    frame_interval: 0.02
+    seeds: [1]
+    strain_max: 0.5
+    frame_interval: 0.025
+    overrides: {qs_tol: 1.0e-8, qs_max_steps: 50000}
   IV:                     # mu = 0.1, quasi-static (SI Figs. 1b, 4, 5a-b)
     set: IV
     protocol: quasistatic
     N: 256
-    strain_max: 0.4
-    frame_interval: 0.02
+    seeds: [1]
+    strain_max: 0.5
+    frame_interval: 0.025
+    overrides: {qs_tol: 1.0e-8, qs_max_steps: 50000}
     analysis:
       weak_as_sliding: true   # SI section V.B
   F0:                     # frictionless reference (SI Fig. 6a)
     set: F0
     protocol: quasistatic
     N: 256
-    strain_max: 0.4
-    frame_interval: 0.02
+    seeds: [1]
+    strain_max: 0.5
+    frame_interval: 0.025
+    overrides: {qs_tol: 1.0e-8, qs_max_steps: 50000}
     epsilon_scan: []
 
 analysis:
