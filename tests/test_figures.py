@@ -114,7 +114,7 @@ def test_sci_and_caption(agg):
     assert sci(2.5e-3) == r"2.5\times10^{-3}"
     assert sci(0.0) == "0"
     sub = agg[(agg["set"] == "II")]
-    assert caption(sub) == "set II | N = 128 | 4 seeds | rate: quasi-static"
+    assert caption(sub) == "set II | N = 128 | 4 seeds | rate: quasi-static | eps: 1e-08"
 
 
 # -- Fig. 2 and 3 ------------------------------------------------------------------------
@@ -709,3 +709,25 @@ def test_cli_frame_figures_from_a_run_file(tmp_path, monkeypatch):
     write_run(tmp_path / "nomu.h5", hand_network(), attrs)
     with pytest.raises(KeyError, match="records no friction coefficient 'mu'"):
         run_cli(["fig1b", "--run", str(tmp_path / "nomu.h5"), "--out", str(tmp_path / "x")])
+
+
+def test_figures_show_the_si_epsilon_when_several_were_analysed(agg, tmp_path):
+    # The quasi-static mu = 0.1 runs also analysed at epsilon = 1e-3 (as for Fig. 5).
+    extra = agg[agg["set"] == "IV"].assign(epsilon=1e-3, mean=lambda d: d["mean"] + 5.0)
+    both = pd.concat([agg, extra], ignore_index=True)
+    fig = F.fig4(both, tmp_path / "f4")
+    curves = errorbars(fig.axes[0])
+    assert set(curves) == {"mean_contact_force|quasi-static", "mean_total_force|quasi-static"}
+    assert_curve(
+        curves["mean_contact_force|quasi-static"],
+        expected(agg, "mean_contact_force", "Z_mu", mu=0.1, protocol="quasistatic"),
+    )
+    assert "eps: 1e-08" in fig.axes[0].get_title(loc="left")
+    # An explicit epsilon wins.
+    fig = F.fig4(both, tmp_path / "f4b", epsilon=1e-3)
+    x, y, _ = errorbars(fig.axes[0])["mean_contact_force|quasi-static"]
+    assert np.all(y > 5.0)
+    # Without the SI's epsilon among them, every epsilon is drawn, told apart in the legend.
+    only = pd.concat([extra, extra.assign(epsilon=1e-6)], ignore_index=True)
+    fig = F.fig4(only, tmp_path / "f4c")
+    assert len(errorbars(fig.axes[0])) == 4

@@ -234,7 +234,11 @@ def caption(df: pd.DataFrame, seeds_col: str | None = None) -> str:
     )
     rates = ["quasi-static" if p == "quasistatic" else f"{r:.0e}" for p, r in pairs]
     seeds_word = "seed" if n_seeds == 1 else "seeds"
-    return f"set {sets} | N = {ns} | {n_seeds} {seeds_word} | rate: {', '.join(rates)}"
+    text = f"set {sets} | N = {ns} | {n_seeds} {seeds_word} | rate: {', '.join(rates)}"
+    if "epsilon" in df.columns:
+        eps = sorted({float(e) for e in df["epsilon"]}, reverse=True)
+        text += " | eps: " + ", ".join("-" if math.isnan(e) else f"{e:g}" for e in eps)
+    return text
 
 
 # -- drawing -----------------------------------------------------------------------------

@@ -77,6 +77,32 @@ def _groups(sub: pd.DataFrame) -> tuple[list[tuple], list[str], list[pd.DataFram
     return keys, group_labels(keys, GROUP_COLS), frames
 
 
+def si_epsilon(sub: pd.DataFrame, epsilon: float | None) -> pd.DataFrame:
+    """Keep the SI's epsilon where a campaign analysed the same runs at several.
+
+    The campaign analyses some runs at several epsilon (for Fig. 5); the other figures show
+    the SI's choice (:func:`jamflow.mobilization.default_epsilon`: 1e-8 for mu = 0.1, 1e-12
+    for mu = 1). Per (set, mu): if several epsilon are present and the SI's is among them, only
+    its rows are kept; otherwise all are kept (and the legend tells them apart). An explicit
+    ``epsilon`` was already selected by the caller and is left alone.
+    """
+    if epsilon is not None or sub.empty:
+        return sub
+    from jamflow.mobilization import default_epsilon
+
+    keep = np.ones(len(sub), dtype=bool)
+    for (_, mu), g in sub.groupby(["set", "mu"], dropna=False):
+        eps = g["epsilon"].unique()
+        if len(eps) < 2:
+            continue
+        wanted = default_epsilon(float(mu))
+        if same_value(eps, wanted).any():
+            keep[sub.index.get_indexer(g.index)] = same_value(g["epsilon"], wanted)
+    out = sub[keep]
+    out.attrs = dict(sub.attrs)
+    return out
+
+
 def _selection_text(**cond) -> str:
     parts = []
     for k, v in cond.items():
@@ -109,7 +135,7 @@ def _binned_panel(
     **cond,
 ) -> pd.DataFrame:
     """One panel: ``quantity`` against ``by`` for every group in the selection ``cond``."""
-    sub = select(agg, quantity=quantity, by=by, **cond)
+    sub = si_epsilon(select(agg, quantity=quantity, by=by, **cond), cond.get("epsilon"))
     ax.set_xlabel(BY_LABEL.get(by, by))
     ax.set_ylabel(ylabel or QUANTITY_LABEL.get(quantity, quantity))
     if sub.empty:
@@ -210,7 +236,7 @@ def fig4(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float
     cond = {"protocol": "quasistatic", "mu": mu, "epsilon": epsilon}
     quantities = [q for q, _ in _FIG4_LEFT] + [_FIG4_RIGHT[0]]
     for ax, by, side in zip(axes, ("Z_mu", "Z_NR"), ("left", "right"), strict=True):
-        sub = select(agg, by=by, quantity=quantities, **cond)
+        sub = si_epsilon(select(agg, by=by, quantity=quantities, **cond), epsilon)
         ax.set_xlabel(BY_LABEL[by])
         ax.set_ylabel(f"force ({UNIT_FORCE})")
         title = f"({side}) quasi-static, mu = {mu:g}, x = {by}"
@@ -254,7 +280,7 @@ def fig4(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float
                     )
                 )
         _zline(ax, Z_ISO_FRICTIONAL, f"{BY_LABEL[by]} = 3")
-        ax.legend(handles=handles, fontsize=7, frameon=False, loc="upper left")
+        ax.legend(handles=handles, fontsize=7, frameon=False, loc="best")
         ax.set_title(f"{title}\n{caption(sub)}", fontsize=8.5, loc="left")
     fig.suptitle("Fig. 4: forces and largest rigid cluster after removing rattlers", fontsize=10)
     return save(fig, stem)
@@ -329,7 +355,9 @@ def _fig5_pressure_panel(ax, s: pd.DataFrame, cluster: str, letter: str, mu: flo
         )
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = twin.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, fontsize=7, frameon=False, loc="center left")
+    # Below the panel: P and the cluster fraction share the plot, and a legend inside hides one.
+    ax.legend(h1 + h2, l1 + l2, fontsize=7, frameon=False, ncols=3, loc="upper center",
+              bbox_to_anchor=(0.5, -0.13))  # fmt: skip
     ax.set_title(f"{title}\n{_fig5_sample_caption(s)}", fontsize=8.5, loc="left")
 
 
@@ -423,6 +451,7 @@ def fig6(
         kind = "frictionless" if mu == 0 else "frictional"
         cond = {"protocol": protocol, "mu": mu, "epsilon": epsilon}
         sub = select(agg, by="Z", quantity=[q for q, _, _ in _FIG6_Q], **cond)
+        sub = si_epsilon(sub, epsilon)
         ax.set_xlabel("$Z$")
         ax.set_ylabel("redundant fraction; floppy modes per non-rattler")
         title = f"({letter}) {kind}, mu = {mu:g}"
