@@ -97,3 +97,64 @@ def test_resume_refuses_a_different_run(tmp_path):
     run_simulation("I", strain_max=3e-3, out=out, resume=True, **KW)
     with open_run(out) as run:
         assert len(run) == 4 and run.complete
+
+
+def test_quasistatic_resume_continues_the_same_trajectory(tmp_path):
+    # in the quasi-static loop the state after a frame is fully set by positions, spins and
+    # tangential history (velocities are reset by the next strain step), so a restart at a
+    # frame boundary reproduces the uninterrupted run to round-off
+    kw = dict(seed=4, protocol="quasistatic", N=32, progress=False,
+              overrides={"phi": 0.75, "prep_anneal_steps": 200, "qs_max_steps": 50000})
+    whole, split = tmp_path / "whole.h5", tmp_path / "split.h5"
+    run_simulation("II", strain_max=0.004, out=whole, **kw)
+    run_simulation("II", strain_max=0.002, out=split, **kw)
+    run_simulation("II", strain_max=0.004, out=split, resume=True, **kw)
+    with open_run(whole) as a, open_run(split) as b:
+        assert len(a) == len(b) == 5
+        for fa, fb in zip(a, b, strict=True):
+            assert fa.meta["relax_steps"] == fb.meta["relax_steps"]
+            _assert_same(fa, fb, atol=1e-12)
+
+
+def _lammps_processes_in(workdir: Path) -> list[int]:
+    """PIDs of processes whose working directory is ``workdir`` (LAMMPS runs there)."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            if Path(os.readlink(entry / "cwd")) == workdir.resolve():
+                pids.append(int(entry.name))
+        except OSError:
+            continue
+    return pids
+
+
+def test_sigterm_to_jamflow_stops_lammps_and_the_run_resumes(tmp_path):
+    """Snakemake and Slurm stop a job with SIGTERM to jamflow alone: no LAMMPS may outlive it."""
+    out = tmp_path / "term.h5"
+    cmd = [sys.executable, "-m", "jamflow.commands.simulate", "--set", "I", "--seed", "3",
+           "--protocol", "finite_rate", "--rate", "1e-4", "--strain-max", str(STRAIN),
+           "--frame-interval", "1e-3", "--N", "64", "--set-override", "prep_anneal_steps=200",
+           "--out", str(out), "--quiet"]
+    env = dict(os.environ, PYTHONPATH=SRC + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.Popen(cmd, env=env)
+    workdir = out.with_name(out.stem + ".lammps")
+    markers = workdir / "frames.txt"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if markers.exists() and markers.read_text().count("FRAME") >= 4:
+            break
+        assert proc.poll() is None, "the run finished before it could be stopped"
+        time.sleep(0.01)
+    assert _lammps_processes_in(workdir), "LAMMPS should be running in the work directory"
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=30) == 143
+    time.sleep(0.5)
+    assert _lammps_processes_in(workdir) == []
+    with open_run(out) as run:
+        n = len(run)
+        assert run.attrs["status"] == "failed" and 1 <= n < 11
+    run_simulation("I", strain_max=STRAIN, out=out, resume=True, **KW)
+    with open_run(out) as run:
+        assert run.complete and len(run) == 11
