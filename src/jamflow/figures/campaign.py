@@ -302,9 +302,20 @@ def _one_sample(
     return select(sub, set=first["set"], seed=int(first["seed"]))
 
 
-def _eps_colors(epsilons: Sequence[float]) -> dict[float, str]:
+def _eps_styles(epsilons: Sequence[float]) -> dict[float, dict]:
+    """Colour, line style and marker per epsilon. Curves of different epsilon often coincide
+    (at mu = 1 hardly any contact is mobilized), so the first ones are drawn wider and with
+    bigger markers: coinciding curves stay visible under the later ones."""
     palette = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
-    return {e: palette[k % len(palette)] for k, e in enumerate(epsilons)}
+    lines, marks = ("-", "--", ":", "-."), ("o", "s", "^", "v")
+    n = len(epsilons)
+    return {
+        e: {
+            "color": palette[k % len(palette)], "ls": lines[k % 4], "marker": marks[k % 4],
+            "lw": 1.0 + 0.6 * (n - 1 - k), "ms": 2.5 + 1.2 * (n - 1 - k),
+        }
+        for k, e in enumerate(epsilons)
+    }  # fmt: skip
 
 
 def _fig5_sample_caption(s: pd.DataFrame) -> str:
@@ -322,7 +333,7 @@ def _fig5_pressure_panel(ax, s: pd.DataFrame, cluster: str, letter: str, mu: flo
         return
     eps_present = sorted(s["epsilon"].unique(), reverse=True)
     eps_show = [e for e in eps_present if epsilons is None or same_value(epsilons, e).any()]
-    colors = _eps_colors(eps_show)
+    styles = _eps_styles(eps_show)
     # The pressure comes from the simulation, not the analysis: it is the same at every
     # epsilon, so draw it once (from the first epsilon's rows).
     p = s[same_value(s["epsilon"], eps_present[0])].sort_values("strain")
@@ -343,16 +354,7 @@ def _fig5_pressure_panel(ax, s: pd.DataFrame, cluster: str, letter: str, mu: flo
     fraction_ylim(twin, s[cluster])
     for e in eps_show:
         g = s[same_value(s["epsilon"], e)].sort_values("strain")
-        twin.plot(
-            g["strain"],
-            g[cluster],
-            color=colors[e],
-            marker="o",
-            ms=2.5,
-            lw=1.1,
-            label=eps_label(e),
-            gid=f"{cluster}|{e:g}",
-        )
+        twin.plot(g["strain"], g[cluster], label=eps_label(e), gid=f"{cluster}|{e:g}", **styles[e])
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = twin.get_legend_handles_labels()
     # Below the panel: P and the cluster fraction share the plot, and a legend inside hides one.
@@ -400,19 +402,10 @@ def fig5(
             for e in sorted(sa["epsilon"].unique(), reverse=True)
             if epsilons is None or same_value(epsilons, e).any()
         ]
-        colors = _eps_colors(eps_show)
+        styles = _eps_styles(eps_show)
         for e in eps_show:
             g = sa[same_value(sa["epsilon"], e)].sort_values("strain")
-            ax_b.plot(
-                g["strain"],
-                g["n_m"],
-                color=colors[e],
-                marker="o",
-                ms=2.5,
-                lw=1.1,
-                label=eps_label(e),
-                gid=f"n_m|{e:g}",
-            )
+            ax_b.plot(g["strain"], g["n_m"], label=eps_label(e), gid=f"n_m|{e:g}", **styles[e])
         ax_b.legend(fontsize=7, frameon=False)
         ax_b.set_title(f"{title_b}\n{_fig5_sample_caption(sa)}", fontsize=8.5, loc="left")
 
