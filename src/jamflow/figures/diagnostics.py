@@ -103,8 +103,11 @@ def run_diagnostics(frames: pd.DataFrame, stem: str | Path, *, title: str | None
     ax.legend(fontsize=7, frameon=False)
 
     ax = axes[1]
+    # Curves that often coincide (Z_NR = Z_mu without mobilized contacts, P_inf = largest
+    # cluster once it percolates) are drawn wide underneath and thin on top.
     ax.plot(strain, base["Z"], color="0.3", lw=1.2, label="$Z$", gid="Z")
-    ax.plot(strain, base["Z_NR"], color="tab:purple", lw=1.2, label="$Z_{NR}$", gid="Z_NR")
+    ax.plot(strain, base["Z_NR"], color="tab:purple", lw=3.0, alpha=0.6, label="$Z_{NR}$",
+            gid="Z_NR")  # fmt: skip
     ax.axhline(3.0, color="0.6", ls=":", lw=0.8)
     ax.set_ylabel("coordination")
 
@@ -128,7 +131,8 @@ def run_diagnostics(frames: pd.DataFrame, stem: str | Path, *, title: str | None
             g["P_inf"],
             color="tab:red",
             ls=ls,
-            lw=1.2,
+            lw=3.0,
+            alpha=0.6,
             label=rf"$P_\infty${tag}",
             gid="P_inf" + gt,
         )
