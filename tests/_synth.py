@@ -46,7 +46,7 @@ FRAME_COLUMNS = [
     "P_inf",
     "P_inf_nr",
     "sxx",
-    "sxy",
+    "shear_stress",
     "syx",
     "syy",
     "pressure",
@@ -59,7 +59,7 @@ FRAME_COLUMNS = [
 
 AGG_QUANTITIES = [
     "P_inf",
-    "sxy",
+    "shear_stress",
     "mean_contact_force",
     "mean_total_force",
     "largest_cluster_fraction",
@@ -131,7 +131,8 @@ def frames_table(runs, epsilons=(1e-3, 1e-6, 1e-8), n_frames=12, seed=0):
                 n_particles=r["N"],
                 Z=z[fr],
                 Z_NR=z[fr] + 0.2,
-                sxy=0.5 * pressure[fr],
+                sxy=-0.5 * pressure[fr],
+                shear_stress=0.5 * pressure[fr],
                 pressure=pressure[fr],
                 sxx=pressure[fr],
                 syy=pressure[fr],

@@ -147,7 +147,7 @@ def test_fig3_stress_and_P_inf_for_mu_0_1(agg, tmp_path):
     for r in RATES:
         lab = f"$\\dot\\gamma = {sci(r)}$"
         cond = dict(mu=0.1, rate=r, protocol="finite_rate")
-        assert_curve(ca[f"sxy|{lab}"], expected(agg, "sxy", "strain", **cond))
+        assert_curve(ca[f"shear_stress|{lab}"], expected(agg, "shear_stress", "strain", **cond))
         assert_curve(cb[f"P_inf|{lab}"], expected(agg, "P_inf", "Z_mu", **cond))
     assert "epsilon/\\sigma^2" in ax_a.get_ylabel()  # units of stress
     assert "set III" in ax_a.get_title(loc="left")
@@ -280,7 +280,7 @@ def test_run_diagnostics_draws_the_run(frames, tmp_path):
     a0, a1, a2, a3 = fig.axes
     base = one[one["epsilon"] == 1e-3].sort_values("strain")
     l0, l1, l2, l3 = (lines_by_gid(a) for a in (a0, a1, a2, a3))
-    np.testing.assert_allclose(l0["sxy"][1], base["sxy"])
+    np.testing.assert_allclose(l0["shear_stress"][1], base["shear_stress"])
     np.testing.assert_allclose(l0["pressure"][1], base["pressure"])
     # The synthetic table has exactly one unconverged frame (frame 3).
     np.testing.assert_allclose(l0["unconverged"][0], base.loc[base["frame"] == 3, "strain"])
@@ -648,7 +648,7 @@ def test_empty_epsilon_is_still_drawn(agg, frames, tmp_path):
     one = frames[(frames["set"] == "II") & (frames["epsilon"] == 1e-3)].assign(epsilon=np.nan)
     fig = F.run_diagnostics(one, tmp_path / "d")
     np.testing.assert_allclose(
-        lines_by_gid(fig.axes[0])["sxy"][1], one.sort_values("strain")["sxy"]
+        lines_by_gid(fig.axes[0])["shear_stress"][1], one.sort_values("strain")["shear_stress"]
     )
 
 

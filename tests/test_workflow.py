@@ -144,8 +144,11 @@ def test_real_run_produces_tables_and_figures(finished_campaign):
         n_variants = len({1e-12 if mu >= 1 else 1e-8, *scan})
         n_expected += len(seeds) * len(rates) * n_variants * n_frames
     assert len(frames) == n_expected
-    for col in ("Z", "Z_NR", "Z_mu", "P_inf", "pressure", "sxy"):
+    for col in ("Z", "Z_NR", "Z_mu", "P_inf", "pressure", "sxy", "shear_stress"):
         assert np.isfinite(frames[col]).all(), col
+    # a positive shear rate is resisted: positive shear stress once the run is under way
+    sheared = frames[(frames.protocol == "finite_rate") & (frames.strain > 0)]
+    assert (sheared["shear_stress"] > 0).mean() > 0.9
     assert set(binned["by"]) == set(config["aggregate"]["bin_widths"])
     assert np.isfinite(binned["mean"]).all()
     assert (binned["count"] >= 1).all()

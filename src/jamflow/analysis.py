@@ -143,7 +143,8 @@ ROW_COLUMNS = (
     "k l n_bonds n_independent n_redundant n_stressed redundant_fraction n_floppy "
     "floppy_per_particle n_clusters largest_cluster_size largest_cluster_fraction "
     "largest_cluster_fraction_nr spans_x spans_y percolating P_inf P_inf_nr "
-    "sxx sxy syx syy pressure mean_contact_force mean_total_force finite_force_fraction"
+    "sxx sxy syx syy pressure shear_stress mean_contact_force mean_total_force "
+    "finite_force_fraction"
 ).split()
 
 
@@ -245,6 +246,9 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams) -> FrameResul
         syx=float(sigma[1, 0]),
         syy=float(sigma[1, 1]),
         pressure=pressure(sigma),
+        # the stress that resists a positive shear (d xy/dt > 0) is positive: -sxy in the
+        # compression-positive (LAMMPS pressure tensor) convention of sigma
+        shear_stress=-float(sigma[0, 1]),
         mean_contact_force=float(kept_f.mean()) if kept_f.size else 0.0,
         mean_total_force=float(net.mean()) if net.size else 0.0,
         finite_force_fraction=(

@@ -16,7 +16,7 @@ import pandas as pd
 from jamflow.analysis import AnalysisParams, FrameAnalysis
 
 
-def _run_identity(attrs: dict) -> dict:
+def run_identity(attrs: dict) -> dict:
     params = attrs.get("params", {}) or {}
     rate = attrs.get("rate")
     protocol = attrs.get("protocol", "")
@@ -58,7 +58,7 @@ def analyze_run(
             mu = float(params["mu"])
         ana_params = AnalysisParams(mu=mu, epsilon=epsilon, weak_as_sliding=weak_as_sliding,
                                     contacts=contacts, k=k, l=l)
-        identity = _run_identity(attrs)
+        identity = run_identity(attrs)
         identity.update({"mu": mu, "epsilon": ana_params.resolved_epsilon})
         identity.update(labels or {})
 

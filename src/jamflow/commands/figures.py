@@ -128,7 +128,7 @@ def _load_frame(args):
         network, labels = F.load_network_npz(args.network)
         mu = args.mu if args.mu is not None else network.meta.get("mu")
         return network, labels, mu
-    from jamflow.runanalysis import _run_identity
+    from jamflow.runanalysis import run_identity
     from jamflow.runfile import open_run
 
     with open_run(args.run) as run:
@@ -142,7 +142,7 @@ def _load_frame(args):
         mu = (attrs.get("params") or {}).get("mu")
         if mu is None:
             raise KeyError(f"{args.run}: the run records no friction coefficient 'mu'; pass --mu")
-    ident = _run_identity(attrs)
+    ident = run_identity(attrs)
     network.meta.update({k: ident[k] for k in ("set", "protocol", "rate", "seed")})
     network.meta.update(frame=network.meta.get("index", args.frame), mu=float(mu))
     return network, None, float(mu)

@@ -45,7 +45,7 @@ Z_ISO_FRICTIONAL = 3.0
 
 QUANTITY_LABEL = {
     "P_inf": r"$P_\infty$",
-    "sxy": r"$\sigma_{xy}$",
+    "shear_stress": r"shear stress $\sigma_{xy}$",
     "pressure": "$P$",
     "mean_contact_force": "mean contact force",
     "mean_total_force": "mean total force per particle",
@@ -203,7 +203,7 @@ def fig3(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float
     _binned_panel(
         ax_a,
         agg,
-        "sxy",
+        "shear_stress",
         "strain",
         "a",
         rf"$\sigma_{{xy}}$ vs strain, $\mu = {mu:g}$",

@@ -31,7 +31,7 @@ from jamflow.figures._common import (
 )
 
 DIAG_COLUMNS = (
-    "sxy",
+    "shear_stress",
     "pressure",
     "Z",
     "Z_NR",
@@ -84,7 +84,9 @@ def run_diagnostics(frames: pd.DataFrame, stem: str | Path, *, title: str | None
     strain = base["strain"].to_numpy(dtype=float)
 
     ax = axes[0]
-    ax.plot(strain, base["sxy"], color="tab:blue", lw=1.2, label=r"$\sigma_{xy}$", gid="sxy")
+    # shear stress resisting the imposed shear (= -sxy of the compression-positive tensor)
+    ax.plot(strain, base["shear_stress"], color="tab:blue", lw=1.2, label=r"$\sigma_{xy}$",
+            gid="shear_stress")
     ax.plot(strain, base["pressure"], color="k", lw=1.2, label="$P$", gid="pressure")
     if "converged" in base.columns:
         conv = base["converged"].astype(str).str.lower().isin(("true", "1", "1.0"))
