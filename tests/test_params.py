@@ -25,11 +25,11 @@ def test_table_one_rows():
         assert (ps.dt, ps.rho, ps.diameter_ratio) == (0.002, 1.0, 1.4)
 
 
-def test_frictionless_set_is_II_with_mu_zero():
+def test_frictionless_set_is_II_with_mu_zero_at_the_jamming_density():
     f0, ii = get_parameter_set("F0"), get_parameter_set("II")
-    assert f0.mu == 0.0
+    assert f0.mu == 0.0 and f0.phi == 0.84
     diff = {k for k, v in f0.to_dict().items() if ii.to_dict()[k] != v}
-    assert diff == {"name", "mu", "description"}
+    assert diff == {"name", "mu", "phi", "description"}
 
 
 def test_derived_masses_and_box():

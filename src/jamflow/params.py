@@ -259,6 +259,9 @@ def _table_row(name, k_n, k_t, dg, eta_n, mu, eta, phi, N, description) -> Param
 
 
 #: The built-in sets: Table I rows I-IV, and F0 (frictionless, otherwise II) for SI Fig. 6a.
+#: F0 sits at phi = 0.84, near the frictionless jamming density of this 1:1.4 mixture: at
+#: Table I's 0.81 frictionless disks never jam under shear, and Fig. 6a shows the counts
+#: around Z = 4.
 BUILTIN_SETS: dict[str, ParameterSet] = {
     "I": _table_row("I", 2.0, 2.0, 1e-4, 3.0, 1.0, 1 / 0.35, 0.81, 16384,
                     "Table I row I: mu = 1 finite-rate shear"),
@@ -270,7 +273,8 @@ BUILTIN_SETS: dict[str, ParameterSet] = {
                      "Table I row IV: mu = 0.1 quasi-static shear"),
 }
 BUILTIN_SETS["F0"] = dataclasses.replace(
-    BUILTIN_SETS["II"], name="F0", mu=0.0, description="frictionless (mu = 0), otherwise set II"
+    BUILTIN_SETS["II"], name="F0", mu=0.0, phi=0.84,
+    description="frictionless (mu = 0) at phi = 0.84, otherwise set II",
 )
 
 
