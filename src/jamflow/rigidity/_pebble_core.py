@@ -30,16 +30,27 @@ from jamflow._graph import incidence
 
 
 @njit(cache=True)
-def _find_pebble(root, a, b, peb, active, tail, head, off, inc, stamp, epoch, parent, queue):
-    """Bring one free pebble to ``root`` from a vertex other than ``a`` and ``b``.
+def _find_pebble_pair(a, b, k, peb, active, tail, head, off, inc, stamp, epoch, parent, origin,
+                      queue):
+    """Bring one free pebble to ``a`` or ``b`` (whichever is nearer and not full).
 
-    Breadth-first search along out-edges from ``root``. Returns ``(found, n_visited)``; the
-    visited vertices are ``queue[:n_visited]`` (all stamped with ``epoch``).
+    One breadth-first search from both ends at once: it costs about as much as the cheaper
+    of two separate searches, which matters when one end sits deep in a rigid region with no
+    pebble nearby. Returns ``(found, n_visited)``; after a failure the visited vertices
+    ``queue[:n_visited]`` (stamped ``epoch``) are exactly those reachable from {a, b}.
     """
-    stamp[root] = epoch
-    queue[0] = root
+    qt = 0
+    if peb[a] < k:
+        stamp[a] = epoch
+        origin[a] = a
+        queue[qt] = a
+        qt += 1
+    if peb[b] < k:
+        stamp[b] = epoch
+        origin[b] = b
+        queue[qt] = b
+        qt += 1
     qh = 0
-    qt = 1
     while qh < qt:
         w = queue[qh]
         qh += 1
@@ -52,11 +63,11 @@ def _find_pebble(root, a, b, peb, active, tail, head, off, inc, stamp, epoch, pa
                 continue
             stamp[x] = epoch
             parent[x] = e
+            origin[x] = origin[w]
             queue[qt] = x
             qt += 1
             if peb[x] > 0 and x != a and x != b:
-                # reverse the path root -> ... -> x: x's pebble covers the last edge, and so
-                # on back to root, which gains one free pebble.
+                root = origin[x]
                 peb[x] -= 1
                 y = x
                 while y != root:
@@ -132,8 +143,8 @@ def play(n, eu, ev, k, l):
     stressed = np.zeros(m, np.bool_)
     stamp = np.zeros(n, np.int64)
     parent = np.zeros(n, np.int64)
+    origin = np.zeros(n, np.int64)
     queue = np.empty(n, np.int64)
-    sources = np.empty(2, np.int64)
     # Stressed regions, as a union-find over vertices. Each region is a union of intersecting
     # failed-search blocks. In the lower range (l <= k) two tight sets that share a vertex
     # share a tight intersection, their union is tight and no independent edge runs between
@@ -152,19 +163,11 @@ def play(n, eu, ev, k, l):
         ok = True
         while peb[a] + peb[b] < l + 1:
             epoch += 1
-            if peb[a] < k:
-                found, _ = _find_pebble(a, a, b, peb, active, tail, head, off, inc,
-                                        stamp, epoch, parent, queue)
-                if found:
-                    continue
-            epoch += 1
-            if peb[b] < k:
-                found, _ = _find_pebble(b, a, b, peb, active, tail, head, off, inc,
-                                        stamp, epoch, parent, queue)
-                if found:
-                    continue
-            ok = False
-            break
+            found, nv = _find_pebble_pair(a, b, k, peb, active, tail, head, off, inc, stamp,
+                                          epoch, parent, origin, queue)
+            if not found:
+                ok = False
+                break
         if ok:
             if peb[a] >= peb[b]:
                 tail[e] = a
@@ -176,16 +179,13 @@ def play(n, eu, ev, k, l):
                 peb[b] -= 1
             active[e] = True
             continue
-        # Redundant: the vertices reachable from {a, b} form the smallest tight block that
-        # contains a and b; its independent edges plus e are e's fundamental circuit. The same
-        # circuit is the fundamental circuit for the final basis too, because the block is
-        # already tight and no later edge inside it can be independent.
+        # Redundant: the failed search visited exactly the vertices reachable from {a, b},
+        # the smallest tight block that contains a and b; its independent edges plus e are
+        # e's fundamental circuit. The same circuit is the fundamental circuit for the final
+        # basis too, because the block is already tight and no later edge inside it can be
+        # independent.
         stressed[e] = True
-        epoch += 1
-        sources[0] = a
-        sources[1] = b
-        nr, _ = _reach(sources, 2, peb, active, tail, head, off, inc, stamp, epoch, queue,
-                       False, a, b)
+        nr = nv
         for q in range(nr):
             w = queue[q]
             for p in range(off[w], off[w + 1]):
@@ -223,6 +223,7 @@ def rigid_components(n, eu, ev, k, l, active, peb, tail, head, off, inc):
     inset = np.zeros(n, np.int64)      # membership of R (== 2*c+1) and A (== 2*c+2) for test c
     excluded = np.zeros(n, np.bool_)
     parent = np.zeros(n, np.int64)
+    origin = np.zeros(n, np.int64)
     queue = np.empty(n, np.int64)
     anc = np.empty(n, np.int64)
     sources = np.empty(2, np.int64)
@@ -240,13 +241,8 @@ def rigid_components(n, eu, ev, k, l, active, peb, tail, head, off, inc):
             continue
         while peb[a] + peb[b] < l:
             epoch += 1
-            found, _ = _find_pebble(a, a, b, peb, active, tail, head, off, inc,
-                                    stamp, epoch, parent, queue)
-            if found:
-                continue
-            epoch += 1
-            found, _ = _find_pebble(b, a, b, peb, active, tail, head, off, inc,
-                                    stamp, epoch, parent, queue)
+            found, _ = _find_pebble_pair(a, b, k, peb, active, tail, head, off, inc, stamp,
+                                         epoch, parent, origin, queue)
             if not found:
                 raise RuntimeError("pebble game invariant broken: cannot gather l pebbles")
         if peb[a] + peb[b] > l:
