@@ -53,3 +53,13 @@ def test_aggregate_command_round_trip(tmp_path):
     assert len(agg) == len(ref)
     assert set(agg["by"]) == {"Z_mu", "strain"}
     assert main(["aggregate", str(a), "--bin", "Z_mu", "--out", str(out)]) == 1
+
+
+def test_undefined_values_are_left_out_of_bins():
+    t = frames_table()
+    t["floppy_per_particle"] = np.where(t["Z_mu"] < 3, np.nan, 0.25)
+    agg = bin_frames(t, "Z_mu", 0.1)
+    sel = agg[(agg.quantity == "floppy_per_particle") & (agg.rate == 1e-4)]
+    # the bin below Z_mu = 3 holds only NaN: no row; the others average the defined values
+    assert sel.bin_lo.round(6).tolist() == [3.0, 3.1]
+    np.testing.assert_allclose(sel["mean"], 0.25)

@@ -146,3 +146,14 @@ def test_params_validation():
         AnalysisParams(mu=1, contacts="all")
     assert AnalysisParams(mu=0.1).resolved_epsilon == 1e-8
     assert AnalysisParams(mu=1.0, k=3, l=3).kl == (3, 3)
+
+
+def test_all_rattler_frame_has_undefined_ratios():
+    # a dilute lattice: every particle ends up a rattler
+    net = lattice_network(8, 8, keep=0.15, rng=5)
+    r = analyze_frame(net, AnalysisParams(mu=1.0)).row
+    assert r["n_nonrattlers"] == 0 and r["Z_NR"] == 0.0 and r["Z_mu"] == 0.0
+    assert r["P_inf"] == 0.0 and r["n_floppy"] == 0
+    for key in ("floppy_per_particle", "redundant_fraction", "largest_cluster_fraction_nr",
+                "P_inf_nr", "mean_contact_force", "mean_total_force"):
+        assert np.isnan(r[key]), key

@@ -34,7 +34,8 @@ def bin_frames(
 
     Bins are ``[m w, (m + 1) w)`` for integer m, so tables binned with the same width line up.
     Returns the long table of :data:`LONG_COLUMNS`. ``sem`` is the sample standard deviation
-    over sqrt(count), NaN for a single frame.
+    over sqrt(count), NaN for a single frame. NaN values (ratios over an empty set) are left
+    out of a bin's mean and count; a bin where a quantity is NaN in every frame has no row.
     """
     if by not in frames.columns:
         raise KeyError(f"cannot bin by {by!r}: no such column in the per-frame table")
@@ -78,6 +79,7 @@ def bin_frames(
         part["quantity"] = q
         out.append(part)
     long = pd.concat(out, ignore_index=True)
+    long = long[long["count"] > 0]  # a quantity undefined (NaN) in every frame of the bin
     long["by"] = by
     long["bin_lo"] = long["_bin"] * bin_width
     long["bin_hi"] = (long["_bin"] + 1) * bin_width

@@ -229,18 +229,20 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams) -> FrameResul
         n_independent=game.n_independent,
         n_redundant=game.n_redundant,
         n_stressed=game.n_stressed,
-        redundant_fraction=game.n_redundant / n_bonds if n_bonds else 0.0,
+        # ratios over an empty set are undefined (NaN), not 0: a frame whose particles are all
+        # rattlers has no floppy-mode density, and binning skips NaN
+        redundant_fraction=game.n_redundant / n_bonds if n_bonds else math.nan,
         n_floppy=n_floppy,
-        floppy_per_particle=n_floppy / n_nr if n_nr else 0.0,
+        floppy_per_particle=n_floppy / n_nr if n_nr else math.nan,
         n_clusters=game.n_clusters,
         largest_cluster_size=largest_size,
         largest_cluster_fraction=largest_size / n if n else 0.0,
-        largest_cluster_fraction_nr=largest_size / n_nr if n_nr else 0.0,
+        largest_cluster_fraction_nr=largest_size / n_nr if n_nr else math.nan,
         spans_x=spans_x,
         spans_y=spans_y,
         percolating=percolating,
         P_inf=largest_size / n if percolating else 0.0,
-        P_inf_nr=largest_size / n_nr if percolating else 0.0,
+        P_inf_nr=(largest_size / n_nr if percolating else 0.0) if n_nr else math.nan,
         sxx=float(sigma[0, 0]),
         sxy=float(sigma[0, 1]),
         syx=float(sigma[1, 0]),
@@ -249,8 +251,8 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams) -> FrameResul
         # the stress that resists a positive shear (d xy/dt > 0) is positive: -sxy in the
         # compression-positive (LAMMPS pressure tensor) convention of sigma
         shear_stress=-float(sigma[0, 1]),
-        mean_contact_force=float(kept_f.mean()) if kept_f.size else 0.0,
-        mean_total_force=float(net.mean()) if net.size else 0.0,
+        mean_contact_force=float(kept_f.mean()) if kept_f.size else math.nan,
+        mean_total_force=float(net.mean()) if net.size else math.nan,
         finite_force_fraction=(
             float((fmag >= params.finite_force).mean()) if fmag.size else 0.0
         ),
