@@ -76,8 +76,10 @@ def expected_counts(config: dict) -> dict[str, int]:
 
 
 @pytest.mark.parametrize("configfile", ["config.yaml", "config/test.yaml", "config/paper.yaml"])
-def test_dry_run_plans_the_campaign(configfile):
-    proc = snakemake("-n", "--cores", "2", "--configfile", configfile)
+def test_dry_run_plans_the_campaign(tmp_path, configfile):
+    # in a fresh copy: the checkout itself may hold results of an earlier campaign
+    work = copy_workflow(tmp_path)
+    proc = snakemake("-n", "--cores", "2", "--configfile", configfile, cwd=work)
     counts = planned_jobs(proc.stdout)
     config = yaml.safe_load((ROOT / configfile).read_text())
     for rule, n in expected_counts(config).items():
@@ -132,14 +134,14 @@ def test_real_run_produces_tables_and_figures(finished_campaign):
     config = yaml.safe_load((work / "config/test.yaml").read_text())
     frames = pd.read_csv(work / "results/aggregate/frames.csv")
     binned = pd.read_csv(work / "results/aggregate/binned.csv")
-    # every run contributes strain_max / frame_interval frames per analysis variant
+    # every run contributes 1 + strain_max / frame_interval frames per analysis variant
     n_expected = 0
     for spec in config["campaign"].values():
         seeds = spec.get("seeds", config["seeds"])
         rates = spec.get("rates", [0]) if spec["protocol"] == "finite_rate" else [0]
         scan = spec.get("epsilon_scan", config["analysis"]["epsilon_scan"]
                         if spec["protocol"] == "quasistatic" else [])
-        n_frames = round(spec["strain_max"] / spec["frame_interval"])
+        n_frames = round(spec["strain_max"] / spec["frame_interval"]) + 1  # and frame 0
         mu = {"I": 1.0, "II": 1.0, "III": 0.1, "IV": 0.1, "F0": 0.0}[spec["set"]]
         n_variants = len({1e-12 if mu >= 1 else 1e-8, *scan})
         n_expected += len(seeds) * len(rates) * n_variants * n_frames
