@@ -47,6 +47,13 @@ stop_pid_file "$STATE/slurmd.up.pid" slurmd
 stop_pid_file "$STATE/slurmctld.up.pid" slurmctld
 stop_pid_file "$STATE/munged.up.pid" munged
 
+# Remove the /etc/slurm/slurm.conf link only if up.sh made it and it still points at our conf.
+if [[ -s "$STATE/etc-link.up" ]]; then
+    link=$(cat "$STATE/etc-link.up")
+    [[ -L "$link" && $(readlink "$link") == "$STATE/slurm.conf" ]] && rm -f "$link"
+    rm -f "$STATE/etc-link.up"
+fi
+
 if [[ "${KEEP:-0}" != 1 ]]; then
     # Keep the logs for a post-mortem; drop state and spool so that the next up.sh starts afresh.
     rm -rf "$STATE/ctld" "$STATE/spool"

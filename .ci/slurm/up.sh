@@ -139,6 +139,18 @@ NodeName=$node_name NodeAddr=127.0.0.1 $hw State=UNKNOWN
 PartitionName=debug Nodes=$node_name Default=YES MaxTime=INFINITE State=UP
 CONF
 
+# snakemake-executor-plugin-slurm's job step drops every SLURM_* variable (SLURM_CONF too) before
+# it calls srun inside the allocation, so srun there reads only the default /etc/slurm/slurm.conf.
+# Point that at ours when the machine has none; down.sh removes the link again. A machine with
+# its own slurm.conf is a real cluster's: leave it, and say that nested srun will not find ours.
+mkdir -p /etc/slurm
+if [[ ! -e /etc/slurm/slurm.conf || -L /etc/slurm/slurm.conf ]]; then
+    ln -sfn "$CONF" /etc/slurm/slurm.conf
+    echo /etc/slurm/slurm.conf >"$STATE/etc-link.up"
+else
+    log "warning: /etc/slurm/slurm.conf exists and is not ours; srun inside jobs will read it"
+fi
+
 # --- 4. daemons --------------------------------------------------------------------------------------
 # -D keeps each daemon in the foreground, so that $! is its PID; -i ignores a stale saved state.
 slurmctld -D -i -f "$CONF" </dev/null >"$STATE/log/slurmctld.out" 2>&1 &
