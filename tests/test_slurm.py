@@ -1,0 +1,249 @@
+"""jamflow on a real Slurm: a one-node cluster started from Debian's slurm-wlm packages.
+
+The module-scoped fixture ``slurm`` runs ``.ci/slurm/up.sh`` (installs slurmctld, slurmd, munge
+and slurm-client with apt-get when they are missing, starts the daemons, waits for the node to be
+idle) and ``.ci/slurm/down.sh`` afterwards, which stops every daemon up.sh started, by PID. The
+tests skip, with the reason, when they cannot have a cluster: not root, no apt-get or no package
+registry (up.sh exit 2), or daemons that do not come up.
+
+Every test here is marked ``slurm`` (and ``slow``): ``pytest -m "not slurm"`` leaves them out.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytestmark = [pytest.mark.slurm, pytest.mark.slow]
+
+REPO = Path(__file__).resolve().parents[1]
+UP = REPO / ".ci" / "slurm" / "up.sh"
+DOWN = REPO / ".ci" / "slurm" / "down.sh"
+DATA = Path(__file__).resolve().parent / "data"
+VENV_BIN = Path(sys.executable).parent
+
+
+@dataclass
+class Cluster:
+    """A running test cluster: its state directory and the environment that reaches it."""
+
+    state: Path
+    env: dict[str, str]
+
+    def run(self, *cmd: str, timeout: float = 60, cwd: Path | None = None) -> str:
+        """Run a Slurm client command against this cluster; return its stdout."""
+        proc = subprocess.run(
+            cmd, env=self.env, cwd=cwd, capture_output=True, text=True, timeout=timeout
+        )
+        if proc.returncode != 0:
+            raise AssertionError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr}")
+        return proc.stdout
+
+    def job_record(self, jobid: str) -> dict[str, str]:
+        """Slurm's own record of a job, as key -> value of ``scontrol show job -o``.
+
+        Falls back to the jobcomp/filetxt history that up.sh configures, for jobs that slurmctld
+        has already purged (MinJobAge).
+        """
+        proc = subprocess.run(
+            ["scontrol", "show", "job", "-o", jobid],
+            env=self.env, capture_output=True, text=True, timeout=30,
+        )
+        line = proc.stdout.strip() if proc.returncode == 0 else ""
+        if not line:
+            comp = self.state / "log" / "jobcomp.log"
+            lines = comp.read_text().splitlines() if comp.exists() else []
+            line = next((ln for ln in lines if ln.startswith(f"JobId={jobid} ")), "")
+        return dict(re.findall(r"(\w+)=(\S*)", line))
+
+    def wait_for_jobs(self, jobids: list[str], timeout: float = 300) -> None:
+        """Wait until none of ``jobids`` is pending, running or completing."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            out = self.run("squeue", "-h", "-o", "%i", "-j", ",".join(jobids))
+            if not out.strip():
+                return
+            time.sleep(1)
+        raise AssertionError(f"Slurm jobs {jobids} still queued after {timeout} s")
+
+
+def _test_env(state: Path) -> dict[str, str]:
+    env = dict(os.environ)
+    env["JAMFLOW_SLURM_DIR"] = str(state)
+    env["SLURM_CONF"] = str(state / "slurm.conf")
+    # Jobs inherit this environment (sbatch --export=ALL): the venv's snakemake, jamflow, lmp and
+    # the pip mpich's mpirun must come first on PATH on the "compute node" too.
+    env["PATH"] = f"{VENV_BIN}{os.pathsep}{env.get('PATH', '')}"
+    src = str(REPO / "src")
+    env["PYTHONPATH"] = src + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    return env
+
+
+def _alive(pid_file: Path) -> bool:
+    try:
+        os.kill(int(pid_file.read_text()), 0)
+    except (OSError, ValueError):
+        return False
+    return True
+
+
+@pytest.fixture(scope="module")
+def slurm(tmp_path_factory) -> Cluster:
+    if os.name != "posix" or os.geteuid() != 0:
+        pytest.skip("the local Slurm test cluster needs root (slurmd, munged, apt-get)")
+    if shutil.which("bash") is None:
+        pytest.skip("no bash to run .ci/slurm/up.sh")
+    # JAMFLOW_SLURM_DIR reuses a cluster that is already up (then it is left running).
+    given = os.environ.get("JAMFLOW_SLURM_DIR")
+    state = Path(given) if given else tmp_path_factory.mktemp("slurm")
+    env = _test_env(state)
+    owned = not (_alive(state / "slurmctld.up.pid") and _alive(state / "slurmd.up.pid"))
+    proc = subprocess.run(
+        ["bash", str(UP)], env=env, capture_output=True, text=True, timeout=900
+    )
+    if proc.returncode != 0:
+        if owned:
+            subprocess.run(["bash", str(DOWN)], env=env, capture_output=True, timeout=120)
+        tail = "\n".join(proc.stderr.strip().splitlines()[-12:])
+        why = "Slurm cannot be installed here" if proc.returncode == 2 else "Slurm did not start"
+        pytest.skip(f"{why} (.ci/slurm/up.sh exit {proc.returncode}):\n{tail}")
+    cluster = Cluster(state=state, env=env)
+    yield cluster
+    if owned:
+        pids = {p.name: p.read_text().strip() for p in state.glob("*.up.pid")}
+        down = subprocess.run(
+            ["bash", str(DOWN)], env=env, capture_output=True, text=True, timeout=120
+        )
+        assert down.returncode == 0, down.stderr
+        # down.sh must really have stopped what up.sh started.
+        for name, pid in pids.items():
+            assert not Path(f"/proc/{pid}").exists(), f"{name} ({pid}) survived down.sh"
+
+
+# --------------------------------------------------------------------------------------------
+# The cluster itself
+# --------------------------------------------------------------------------------------------
+
+
+def test_cluster_runs_a_batch_job(slurm: Cluster, tmp_path: Path) -> None:
+    """sbatch --wrap hostname goes through slurmctld and slurmd and is recorded as COMPLETED."""
+    out = tmp_path / "hostname.out"
+    jobid = slurm.run(
+        "sbatch", "--parsable", "--wait", "-o", str(out), "--wrap", "hostname; echo $SLURM_JOB_ID",
+        timeout=120,
+    ).strip().split(";")[0]
+    assert jobid.isdigit()
+    host, seen_id = out.read_text().split()
+    assert host == os.uname().nodename.split(".")[0]
+    assert seen_id == jobid  # the script ran inside that very job
+    record = slurm.job_record(jobid)
+    assert record["JobState"] == "COMPLETED", record
+    assert record["ExitCode"] == "0:0"
+
+
+# --------------------------------------------------------------------------------------------
+# LAMMPS with 2 MPI ranks inside a Slurm job vs 1 rank
+# --------------------------------------------------------------------------------------------
+
+
+def _write_packing(path: Path, n: int = 128, phi: float = 0.84, seed: int = 7) -> None:
+    """A random bidisperse (sigma 1.0 / 1.4, half each) disk packing at area fraction ``phi``,
+    overlaps and all (the input relaxes it), as a LAMMPS ``atom_style sphere`` data file."""
+    rng = np.random.default_rng(seed)
+    d = np.where(np.arange(n) < n // 2, 1.0, 1.4)
+    rng.shuffle(d)
+    side = float(np.sqrt(np.sum(np.pi * d**2 / 4) / phi))
+    xy = rng.uniform(0.0, side, size=(n, 2))
+    lines = [
+        "jamflow test packing",
+        "",
+        f"{n} atoms",
+        "2 atom types",
+        "",
+        f"0 {side:.12f} xlo xhi",
+        f"0 {side:.12f} ylo yhi",
+        "-0.5 0.5 zlo zhi",
+        "0 0 0 xy xz yz",
+        "",
+        "Atoms # sphere",
+        "",
+    ]
+    for i in range(n):
+        kind = 1 if d[i] < 1.2 else 2
+        lines.append(f"{i + 1} {kind} {d[i]} 1.0 {xy[i, 0]:.12f} {xy[i, 1]:.12f} 0.0")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _read_table(path: Path) -> np.ndarray:
+    """The input's output table: shape (n_strain_steps + 1, 4) = gamma, sxy, p, z."""
+    table = np.loadtxt(path, comments="#", ndmin=2)
+    assert table.shape[1] == 4, f"{path}: expected 4 columns, got {table.shape[1]}"
+    return table
+
+
+#: strain steps of the 2-rank comparison: 40 steps of 0.005 = strain 0.2, 5000 MD steps each.
+N_STEPS, D_GAMMA, N_RELAX = 40, 0.005, 5000
+
+
+def test_two_mpi_ranks_in_slurm_match_one_rank(slurm: Cluster, tmp_path: Path) -> None:
+    """The same sheared packing run as a 1-rank and as a 2-rank (``mpirun -np 2 lmp``) Slurm job.
+
+    Domain decomposition changes the order of force summation, so the trajectories may differ
+    in the last bits and, through plastic events, drift apart; bitwise equality is not asked.
+    Asked: over the last half of the strain (0.1 to 0.2) the mean shear stress agrees within
+    5 % of the mean pressure and the mean contact number within 0.05 contacts per disk, and
+    the 2-rank run really was one LAMMPS on a 2-by-1 processor grid inside a 2-task job.
+    """
+    _write_packing(tmp_path / "packing.data")
+    lmp_args = (
+        f"-in {DATA / 'shear2d_qs.in'} -var data packing.data -var nsteps {N_STEPS}"
+        f" -var dgamma {D_GAMMA} -var nrelax {N_RELAX} -screen none"
+    )
+    jobs = {}
+    for ranks in (1, 2):
+        launch = f"mpirun -np {ranks} lmp" if ranks > 1 else "lmp"
+        wrap = (
+            f"echo slurm_job=$SLURM_JOB_ID ntasks=$SLURM_NTASKS; "
+            f"{launch} {lmp_args} -var out r{ranks}.txt -log log{ranks}.lammps"
+        )
+        jobs[ranks] = slurm.run(
+            "sbatch", "--parsable", f"--ntasks={ranks}", "--cpus-per-task=1", "--mem=1000",
+            "-t", "10", "-o", f"job{ranks}.out", "--wrap", wrap, cwd=tmp_path,
+        ).strip().split(";")[0]
+    slurm.wait_for_jobs(list(jobs.values()), timeout=600)
+
+    for ranks, jobid in jobs.items():
+        record = slurm.job_record(jobid)
+        assert record.get("JobState") == "COMPLETED", (record, _tail(tmp_path / f"job{ranks}.out"))
+        banner = (tmp_path / f"job{ranks}.out").read_text()
+        assert f"slurm_job={jobid} ntasks={ranks}" in banner
+        log = (tmp_path / f"log{ranks}.lammps").read_text()
+        # One LAMMPS with `ranks` ranks, not `ranks` separate 1-rank runs writing the same file.
+        assert re.search(rf"\b{ranks} by 1 by 1 MPI processor grid", log), log[:2000]
+        assert f"on {ranks} procs for {N_RELAX} steps with 128 atoms" in log
+
+    one, two = _read_table(tmp_path / "r1.txt"), _read_table(tmp_path / "r2.txt")
+    assert one.shape == two.shape == (N_STEPS + 1, 4)
+    np.testing.assert_allclose(two[:, 0], one[:, 0], atol=1e-9)  # the same strains
+    late = one[:, 0] >= 0.1 - 1e-9
+    p_mean = one[late, 2].mean()
+    # A jammed, sheared packing: positive pressure, nonzero shear stress, Z above 3.
+    assert p_mean > 1e-3 and one[late, 3].mean() > 3.0
+    d_sxy = abs(two[late, 1].mean() - one[late, 1].mean())
+    d_z = abs(two[late, 3].mean() - one[late, 3].mean())
+    print(f"2 vs 1 rank, strain 0.1-0.2: |d<sxy>|/<p> = {d_sxy / p_mean:.2e}, |d<Z>| = {d_z:.2e}")
+    assert d_sxy <= 0.05 * p_mean
+    assert d_z <= 0.05
+
+
+def _tail(path: Path, n: int = 30) -> str:
+    return "\n".join(path.read_text().splitlines()[-n:]) if path.exists() else f"(no {path})"
