@@ -63,7 +63,10 @@ class Cluster:
             comp = self.state / "log" / "jobcomp.log"
             lines = comp.read_text().splitlines() if comp.exists() else []
             line = next((ln for ln in lines if ln.startswith(f"JobId={jobid} ")), "")
-        return dict(re.findall(r"(\w+)=(\S*)", line))
+        record = dict(re.findall(r"(\w+)=(\S*)", line))
+        if "Name" in record and "JobName" not in record:  # jobcomp spells it Name
+            record["JobName"] = record["Name"]
+        return record
 
     def wait_for_jobs(self, jobids: list[str], timeout: float = 300) -> None:
         """Wait until none of ``jobids`` is pending, running or completing."""
@@ -247,3 +250,116 @@ def test_two_mpi_ranks_in_slurm_match_one_rank(slurm: Cluster, tmp_path: Path) -
 
 def _tail(path: Path, n: int = 30) -> str:
     return "\n".join(path.read_text().splitlines()[-n:]) if path.exists() else f"(no {path})"
+
+
+# --------------------------------------------------------------------------------------------
+# The tiny test campaign through snakemake --profile profiles/slurm-test vs a local run
+# --------------------------------------------------------------------------------------------
+
+SUBMITTED = re.compile(r"has been submitted with SLURM jobid (\d+) \(log: (\S+)\)")
+#: result files that differ between any two runs by nature: logs with timings and dates,
+#: benchmark timings, and rendered figures (which embed creation dates).
+VOLATILE = {".log", ".lammps", ".png", ".pdf", ".svg", ".benchmark"}
+
+
+def _copy_repo(dest: Path) -> Path:
+    """A copy of the working tree without its runs, so that both campaigns start from nothing."""
+    shutil.copytree(
+        REPO,
+        dest,
+        ignore=shutil.ignore_patterns(
+            ".git", ".venv", ".snakemake", "results", "logs", "__pycache__", ".pytest_cache",
+            "*.egg-info", ".ruff_cache",
+        ),
+    )
+    return dest
+
+
+def _snakemake(workdir: Path, env: dict[str, str], *args: str, timeout: float) -> str:
+    """Run snakemake in ``workdir``; return its whole log (stdout and stderr interleaved)."""
+    env = dict(env)
+    env["PYTHONPATH"] = str(workdir / "src")  # the copy's jamflow, in the jobs too
+    proc = subprocess.run(
+        [str(VENV_BIN / "snakemake"), *args],
+        cwd=workdir, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        timeout=timeout,
+    )
+    (workdir / "snakemake-test.log").write_text(proc.stdout)
+    assert proc.returncode == 0, f"snakemake {' '.join(args)} failed:\n{proc.stdout[-6000:]}"
+    return proc.stdout
+
+
+def _result_files(root: Path) -> dict[str, Path]:
+    return {
+        str(p.relative_to(root)): p
+        for p in sorted((root / "results").rglob("*"))
+        if p.is_file() and p.suffix not in VOLATILE and "logs" not in p.relative_to(root).parts
+    }
+
+
+def _assert_same_content(a: Path, b: Path) -> None:
+    """Equal results: numbers to 1e-9 relative, everything else byte for byte."""
+    if a.suffix in {".h5", ".hdf5"}:
+        import h5py
+
+        with h5py.File(a, "r") as fa, h5py.File(b, "r") as fb:
+            names_a, names_b = [], []
+            fa.visit(names_a.append)
+            fb.visit(names_b.append)
+            assert names_a == names_b, f"{a.name}: different HDF5 layout"
+            for name in names_a:
+                if isinstance(fa[name], h5py.Dataset):
+                    va, vb = fa[name][()], fb[name][()]
+                    if np.issubdtype(np.asarray(va).dtype, np.number):
+                        np.testing.assert_allclose(vb, va, rtol=1e-9, atol=1e-12, err_msg=name)
+                    else:
+                        assert np.array_equal(va, vb), f"{a.name}:{name} differs"
+        return
+    if a.suffix in {".csv", ".tsv"}:
+        import pandas as pd
+
+        sep = "\t" if a.suffix == ".tsv" else ","
+        da, db = pd.read_csv(a, sep=sep), pd.read_csv(b, sep=sep)
+        pd.testing.assert_frame_equal(db, da, check_exact=False, rtol=1e-9, atol=1e-12)
+        return
+    assert a.read_bytes() == b.read_bytes(), f"{a} and {b} differ"
+
+
+def test_campaign_through_slurm_matches_local_run(slurm: Cluster, tmp_path: Path) -> None:
+    """config/test.yaml through snakemake-executor-plugin-slurm, then locally; same results."""
+    if not (REPO / "Snakefile").exists() or not (REPO / "config" / "test.yaml").exists():
+        pytest.fail("the workflow (Snakefile, config/test.yaml) is missing from the repository")
+    on_slurm = _copy_repo(tmp_path / "slurm")
+    log = _snakemake(
+        on_slurm, slurm.env, "--profile", "profiles/slurm-test",
+        "--configfile", "config/test.yaml", timeout=900,
+    )
+    submitted = SUBMITTED.findall(log)
+    assert submitted, f"no job went through sbatch:\n{log[-4000:]}"
+    # Every simulate job and the analysis groups went through Slurm, each its own sbatch job.
+    kinds = {Path(logfile).relative_to(on_slurm / ".snakemake" / "slurm_logs").parts[0]
+             for _, logfile in submitted}
+    assert "rule_simulate" in kinds, kinds
+    assert any(k.startswith("group_") for k in kinds), f"analysis jobs were not grouped: {kinds}"
+    jobids = [jobid for jobid, _ in submitted]
+    assert len(set(jobids)) == len(jobids)
+    names = set()
+    for jobid in jobids:
+        record = slurm.job_record(jobid)
+        assert record.get("JobState") == "COMPLETED", (jobid, record)
+        assert Path(record["WorkDir"]).resolve() == on_slurm.resolve(), record
+        names.add(record["JobName"])
+    # All sbatch jobs carry the one run id of this Snakemake invocation as their job name.
+    assert len(names) == 1, names
+
+    local = _copy_repo(tmp_path / "local")
+    local_log = _snakemake(
+        local, slurm.env, "--profile", "profiles/local", "--configfile", "config/test.yaml",
+        timeout=900,
+    )
+    assert not SUBMITTED.search(local_log)
+    files_slurm, files_local = _result_files(on_slurm), _result_files(local)
+    assert files_slurm, "the Slurm run wrote no results"
+    assert sorted(files_slurm) == sorted(files_local)
+    for rel, path in files_slurm.items():
+        _assert_same_content(path, files_local[rel])
