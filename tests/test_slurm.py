@@ -231,7 +231,7 @@ def test_two_mpi_ranks_in_slurm_match_one_rank(slurm: Cluster, tmp_path: Path) -
         assert f"slurm_job={jobid} ntasks={ranks}" in banner
         log = (tmp_path / f"log{ranks}.lammps").read_text()
         # One LAMMPS with `ranks` ranks, not `ranks` separate 1-rank runs writing the same file.
-        assert re.search(rf"\b{ranks} by 1 by 1 MPI processor grid", log), log[:2000]
+        assert _processor_grid(log) == ranks, log[:2000]
         assert f"on {ranks} procs for {N_RELAX} steps with 128 atoms" in log
 
     one, two = _read_table(tmp_path / "r1.txt"), _read_table(tmp_path / "r2.txt")
@@ -246,6 +246,13 @@ def test_two_mpi_ranks_in_slurm_match_one_rank(slurm: Cluster, tmp_path: Path) -
     print(f"2 vs 1 rank, strain 0.1-0.2: |d<sxy>|/<p> = {d_sxy / p_mean:.2e}, |d<Z>| = {d_z:.2e}")
     assert d_sxy <= 0.05 * p_mean
     assert d_z <= 0.05
+
+
+def _processor_grid(log: str) -> int:
+    """The number of ranks of the last "P by Q by R MPI processor grid" line of a LAMMPS log."""
+    grids = re.findall(r"(\d+) by (\d+) by (\d+) MPI processor grid", log)
+    assert grids, "no MPI processor grid line in the LAMMPS log"
+    return int(np.prod([int(g) for g in grids[-1]]))
 
 
 def _tail(path: Path, n: int = 30) -> str:
@@ -363,3 +370,88 @@ def test_campaign_through_slurm_matches_local_run(slurm: Cluster, tmp_path: Path
     assert sorted(files_slurm) == sorted(files_local)
     for rel, path in files_slurm.items():
         _assert_same_content(path, files_local[rel])
+
+
+# --------------------------------------------------------------------------------------------
+# `jamflow simulate --ranks 2` inside a Slurm job vs 1 rank, from the same prepared packing
+# --------------------------------------------------------------------------------------------
+
+
+def _run_file_table(path: Path) -> np.ndarray:
+    """Per frame of a jamflow run file: strain, sigma_xy, pressure, Z; shape (n_frames, 4).
+
+    Computed here from the stored contacts, independently of jamflow's own stress code:
+    sigma = (1/A) sum_c b_c (x) f_c, with b_c the branch vector from i to j and f_c = -fn n + ft
+    the force on i (network.py's convention), so tension is positive and p = -trace(sigma)/2 is
+    positive for repulsive contacts; Z = 2 C / N with every contact stored once.
+    """
+    import h5py
+
+    rows = []
+    with h5py.File(path, "r") as f:
+        for name in sorted(f["frames"]):
+            g = f["frames"][name]
+            branch = g["branch"][()]
+            normal = branch / np.linalg.norm(branch, axis=1)[:, None]
+            force = -g["fn"][()][:, None] * normal + g["ft"][()]
+            sigma = np.einsum("ci,cj->ij", branch, force) / (g.attrs["Lx"] * g.attrs["Ly"])
+            z = 2 * g["ci"].shape[0] / g["id"].shape[0]
+            rows.append((g.attrs["strain"], sigma[0, 1], -np.trace(sigma) / 2, z))
+    return np.array(rows)
+
+
+def test_jamflow_simulate_two_ranks_in_slurm_match_one_rank(slurm: Cluster, tmp_path: Path):
+    """One packing (N=256, set I at phi=0.86, finite rate 1e-3) is prepared and sheared to
+    strain 0.01 by a 1-rank job; copies of it are continued (--resume) to strain 0.1 by a 1-rank
+    and a 2-rank (mpirun -np 2) Slurm job. Over strain 0.05-0.1 the mean shear stress must agree
+    within 5 % of the mean pressure, the mean Z within 0.05.
+
+    The same packing is used because preparation (FIRE from random overlapping disks) is
+    chaotic: fresh 1- and 2-rank runs start from different, equally valid packings.
+    """
+    if not (REPO / "src" / "jamflow" / "commands" / "simulate.py").exists():
+        pytest.skip("jamflow simulate is not on this branch yet (it comes from branch lammps)")
+    sim = (
+        f"{sys.executable} -m jamflow.commands.simulate --set I --N 256 --set-override phi=0.86"
+        " --seed 1 --protocol finite_rate --rate 1e-3 --frame-interval 0.01 --quiet"
+    )
+
+    def sbatch(name: str, ranks: int, cmd: str) -> str:
+        return slurm.run(
+            "sbatch", "--parsable", f"--ntasks={ranks}", "--cpus-per-task=1", "--mem=2000",
+            "-t", "10", "-J", name, "-o", f"{name}.out", "--wrap", cmd, cwd=tmp_path,
+        ).strip().split(";")[0]
+
+    base = sbatch("base", 1, f"{sim} --strain-max 0.01 --out base.h5")
+    slurm.wait_for_jobs([base], timeout=300)
+    assert slurm.job_record(base).get("JobState") == "COMPLETED", _tail(tmp_path / "base.out")
+    jobs = {}
+    for ranks in (1, 2):
+        shutil.copy(tmp_path / "base.h5", tmp_path / f"r{ranks}.h5")
+        shutil.copytree(tmp_path / "base.lammps", tmp_path / f"r{ranks}.lammps")
+        jobs[ranks] = sbatch(
+            f"r{ranks}", ranks,
+            f"{sim} --strain-max 0.1 --resume --ranks {ranks} --mpi-launcher mpirun"
+            f" --out r{ranks}.h5",
+        )
+    slurm.wait_for_jobs(list(jobs.values()), timeout=600)
+    for ranks, jobid in jobs.items():
+        record = slurm.job_record(jobid)
+        assert record.get("JobState") == "COMPLETED", (record, _tail(tmp_path / f"r{ranks}.out"))
+        assert record.get("NumTasks", str(ranks)) == str(ranks), record
+        log = (tmp_path / f"r{ranks}.lammps" / "log.lammps").read_text()
+        assert _processor_grid(log) == ranks, log[-3000:]
+
+    one, two = _run_file_table(tmp_path / "r1.h5"), _run_file_table(tmp_path / "r2.h5")
+    assert one.shape == two.shape == (11, 4)
+    np.testing.assert_allclose(two[:2], one[:2], rtol=0, atol=0)  # frames 0, 1: the copy
+    np.testing.assert_allclose(two[:, 0], one[:, 0], atol=1e-9)
+    late = one[:, 0] >= 0.05 - 1e-9
+    p_mean = one[late, 2].mean()
+    assert p_mean > 1e-3 and one[late, 3].mean() > 3.0  # jammed and sheared
+    d_sxy = abs(two[late, 1].mean() - one[late, 1].mean())
+    d_z = abs(two[late, 3].mean() - one[late, 3].mean())
+    print(f"jamflow simulate 2 vs 1 rank, strain 0.05-0.1: |d<sxy>|/<p> = {d_sxy / p_mean:.2e},"
+          f" |d<Z>| = {d_z:.2e}")
+    assert d_sxy <= 0.05 * p_mean
+    assert d_z <= 0.05
