@@ -14,6 +14,9 @@ import sys
 #: sub-command name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "analyze": ("jamflow.commands.analyze", "run the rigidity analysis over every frame of a run"),
+    "simulate": ("jamflow.commands.simulate", "run one LAMMPS shear simulation into a run file"),
+    "ingest": ("jamflow.commands.ingest", "read existing LAMMPS dumps into a run file"),
+    "aggregate": ("jamflow.commands.aggregate", "bin per-frame tables by Z_mu, Z_NR, Z or strain"),
 }
 
 
@@ -26,7 +29,6 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (module_name, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         p.set_defaults(_module=module_name)
-        p.add_argument  # the module fills in its own arguments below
         importlib.import_module(module_name).add_arguments(p)
     return parser
 
