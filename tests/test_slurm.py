@@ -380,23 +380,23 @@ def test_campaign_through_slurm_matches_local_run(slurm: Cluster, tmp_path: Path
 def _run_file_table(path: Path) -> np.ndarray:
     """Per frame of a jamflow run file: strain, sigma_xy, pressure, Z; shape (n_frames, 4).
 
-    Computed here from the stored contacts, independently of jamflow's own stress code:
-    sigma = (1/A) sum_c b_c (x) f_c, with b_c the branch vector from i to j and f_c = -fn n + ft
-    the force on i (network.py's convention), so tension is positive and p = -trace(sigma)/2 is
-    positive for repulsive contacts; Z = 2 C / N with every contact stored once.
+    Read through :func:`jamflow.runfile.open_run`, and computed here from the stored contacts,
+    independently of jamflow's own stress code: sigma = (1/A) sum_c b_c (x) f_c, with b_c the
+    branch vector from i to j and f_c = -fn n + ft the force on i (network.py's convention), so
+    tension is positive and p = -trace(sigma)/2 is positive for repulsive contacts; Z = 2 C / N
+    with every contact stored once.
     """
-    import h5py
+    from jamflow.runfile import open_run
 
     rows = []
-    with h5py.File(path, "r") as f:
-        for name in sorted(f["frames"]):
-            g = f["frames"][name]
-            branch = g["branch"][()]
+    with open_run(path) as run:
+        for frame in run:
+            branch = frame["branch"]
             normal = branch / np.linalg.norm(branch, axis=1)[:, None]
-            force = -g["fn"][()][:, None] * normal + g["ft"][()]
-            sigma = np.einsum("ci,cj->ij", branch, force) / (g.attrs["Lx"] * g.attrs["Ly"])
-            z = 2 * g["ci"].shape[0] / g["id"].shape[0]
-            rows.append((g.attrs["strain"], sigma[0, 1], -np.trace(sigma) / 2, z))
+            force = -frame["fn"][:, None] * normal + frame["ft"]
+            sigma = np.einsum("ci,cj->ij", branch, force) / frame.box.area
+            z = 2 * frame["ci"].shape[0] / frame.n_particles
+            rows.append((frame.strain, sigma[0, 1], -np.trace(sigma) / 2, z))
     return np.array(rows)
 
 
