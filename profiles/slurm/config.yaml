@@ -87,6 +87,10 @@ set-resources:
   simulate:
     cpus_per_task: 1
     mpi: "'mpirun' if threads > 1 else ''"
+    # A run longer than the partition's MaxTime is rejected by sbatch outright. Then ask for
+    # MaxTime (minutes) and raise `retries` above, so that attempts chain: each one resumes
+    # from the last complete frame of run.partial.h5.
+    # runtime: 2880
     # Uncomment to force one rank count for every parameter set, e.g. a whole node:
     # tasks: 32
     # Uncomment if MPI runs must stay on one node (shared-memory transport):
