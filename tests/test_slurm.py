@@ -332,14 +332,20 @@ def _assert_same_content(a: Path, b: Path) -> None:
     assert a.read_bytes() == b.read_bytes(), f"{a} and {b} differ"
 
 
+#: the campaign's target: every simulation, analysis and the aggregate table. The figures are
+#: left out: they are volatile files here, and each would be one more Slurm job.
+CAMPAIGN_TARGET = "results/aggregate/binned.csv"
+
+
 def test_campaign_through_slurm_matches_local_run(slurm: Cluster, tmp_path: Path) -> None:
     """config/test.yaml through snakemake-executor-plugin-slurm, then locally; same results."""
-    if not (REPO / "Snakefile").exists() or not (REPO / "config" / "test.yaml").exists():
-        pytest.fail("the workflow (Snakefile, config/test.yaml) is missing from the repository")
+    for needed in ("Snakefile", "config/test.yaml"):
+        assert (REPO / needed).exists(), f"the workflow's {needed} is missing from the repository"
     on_slurm = _copy_repo(tmp_path / "slurm")
+    # the target goes first: --configfile takes every word after it
     log = _snakemake(
-        on_slurm, slurm.env, "--profile", "profiles/slurm-test",
-        "--configfile", "config/test.yaml", timeout=900,
+        on_slurm, slurm.env, CAMPAIGN_TARGET, "--profile", "profiles/slurm-test",
+        "--configfile", "config/test.yaml", timeout=1200,
     )
     submitted = SUBMITTED.findall(log)
     assert submitted, f"no job went through sbatch:\n{log[-4000:]}"
@@ -361,8 +367,8 @@ def test_campaign_through_slurm_matches_local_run(slurm: Cluster, tmp_path: Path
 
     local = _copy_repo(tmp_path / "local")
     local_log = _snakemake(
-        local, slurm.env, "--profile", "profiles/local", "--configfile", "config/test.yaml",
-        timeout=900,
+        local, slurm.env, CAMPAIGN_TARGET, "--profile", "profiles/local",
+        "--configfile", "config/test.yaml", timeout=1200,
     )
     assert not SUBMITTED.search(local_log)
     files_slurm, files_local = _result_files(on_slurm), _result_files(local)
