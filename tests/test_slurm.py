@@ -461,3 +461,65 @@ def test_jamflow_simulate_two_ranks_in_slurm_match_one_rank(slurm: Cluster, tmp_
           f" |d<Z>| = {d_z:.2e}")
     assert d_sxy <= 0.05 * p_mean
     assert d_z <= 0.05
+
+
+# --------------------------------------------------------------------------------------------
+# A simulation killed at its Slurm time limit resumes when Snakemake resubmits it
+# --------------------------------------------------------------------------------------------
+
+#: One simulate job of ~2 minutes of one core (set I, N=1024, rate 5e-3, strain 4, a frame
+#: every 0.25): Slurm's smallest time limit is 1 minute, and slurmctld enforces it only every
+#: 30 s, so attempt 1 is killed after 60-90 s, part-way, and attempt 2 (10 minutes) finishes.
+RESUBMIT_CONFIG = """\
+seeds: [1]
+campaign:
+  I:
+    set: I
+    protocol: finite_rate
+    rates: [5.0e-3]
+    N: 1024
+    strain_max: 4.0
+    frame_interval: 0.25
+analysis:
+  epsilon_scan: []
+aggregate:
+  bin_widths: {Z_mu: 0.25, Z_NR: 0.25, Z: 0.25, strain: 0.02}
+figures:
+  sample_entry: I
+"""
+RESUBMIT_RUN = "results/I/finite_rate/rate~5e-03/seed~1/run.h5"
+
+
+@pytest.mark.skipif(
+    os.environ.get("JAMFLOW_SLURM_LONG") != "1",
+    reason="takes ~3 minutes of one core; set JAMFLOW_SLURM_LONG=1 to run it",
+)
+def test_simulate_killed_at_time_limit_resumes_on_retry(slurm: Cluster, tmp_path: Path) -> None:
+    """Attempt 1 of simulate gets runtime=1 min and is killed by Slurm (TIMEOUT); Snakemake
+    resubmits it (retries: 1) with 10 min, and the run continues from its last complete frame:
+    the finished run file has every frame once, at strains 0, 0.25, ..., 4, and a resume."""
+    work = _copy_repo(tmp_path / "repo")
+    (work / "config" / "resubmit.yaml").write_text(RESUBMIT_CONFIG)
+    log = _snakemake(
+        work, slurm.env, RESUBMIT_RUN, "--profile", "profiles/slurm-test",
+        "--configfile", "config/resubmit.yaml",
+        # a command-line --set-resources replaces the profile's, so repeat its simulate lines
+        "--set-resources", "simulate:runtime=1 if attempt == 1 else 10",
+        "simulate:cpus_per_task=1", "simulate:mpi=''",
+        timeout=900,
+    )
+    sim_jobs = [jobid for jobid, logfile in SUBMITTED.findall(log) if "rule_simulate" in logfile]
+    assert len(sim_jobs) == 2, f"expected two submissions of simulate, got {sim_jobs}"
+    first, second = (slurm.job_record(j) for j in sim_jobs)
+    assert first.get("JobState") == "TIMEOUT", first
+    assert second.get("JobState") == "COMPLETED", second
+    assert first["TimeLimit"] in ("00:01:00", "1"), first
+    # the partial run file survived the kill (it is no declared output) and was continued
+    from jamflow.runfile import open_run
+
+    with open_run(work / RESUBMIT_RUN) as run:
+        strains = np.asarray(run.strains)
+        assert run.complete
+        resumes = run.attrs["lammps_resume_inputs"]
+    np.testing.assert_allclose(strains, np.arange(17) * 0.25, atol=1e-9)
+    assert len(resumes) == 1, f"attempt 2 should resume once, not start over: {len(resumes)}"
