@@ -264,9 +264,10 @@ def _tail(path: Path, n: int = 30) -> str:
 # --------------------------------------------------------------------------------------------
 
 SUBMITTED = re.compile(r"has been submitted with SLURM jobid (\d+) \(log: (\S+)\)")
-#: result files that differ between any two runs by nature: logs with timings and dates,
-#: benchmark timings, and rendered figures (which embed creation dates).
-VOLATILE = {".log", ".lammps", ".png", ".pdf", ".svg", ".benchmark"}
+#: the campaign's data files (parameters, packings, run files, frame tables, aggregates). Left
+#: out: LAMMPS work directories (``*.lammps/``: logs with timings, restart files), Snakemake's
+#: benchmark tables (timings) and figures (which embed creation dates).
+RESULT_SUFFIXES = {".h5", ".csv", ".json"}
 
 
 def _copy_repo(dest: Path) -> Path:
@@ -297,10 +298,12 @@ def _snakemake(workdir: Path, env: dict[str, str], *args: str, timeout: float) -
 
 
 def _result_files(root: Path) -> dict[str, Path]:
+    """results/ path -> file, for the data files of a finished campaign."""
     return {
         str(p.relative_to(root)): p
         for p in sorted((root / "results").rglob("*"))
-        if p.is_file() and p.suffix not in VOLATILE and "logs" not in p.relative_to(root).parts
+        if p.is_file() and p.suffix in RESULT_SUFFIXES
+        and not any(part.endswith(".lammps") for part in p.relative_to(root).parts)
     }
 
 
@@ -353,6 +356,7 @@ def test_campaign_through_slurm_matches_local_run(slurm: Cluster, tmp_path: Path
     kinds = {Path(logfile).relative_to(on_slurm / ".snakemake" / "slurm_logs").parts[0]
              for _, logfile in submitted}
     assert "rule_simulate" in kinds, kinds
+    n_simulate = sum("rule_simulate" in logfile for _, logfile in submitted)
     assert any(k.startswith("group_") for k in kinds), f"analysis jobs were not grouped: {kinds}"
     jobids = [jobid for jobid, _ in submitted]
     assert len(set(jobids)) == len(jobids)
@@ -372,7 +376,8 @@ def test_campaign_through_slurm_matches_local_run(slurm: Cluster, tmp_path: Path
     )
     assert not SUBMITTED.search(local_log)
     files_slurm, files_local = _result_files(on_slurm), _result_files(local)
-    assert files_slurm, "the Slurm run wrote no results"
+    assert CAMPAIGN_TARGET in files_slurm, sorted(files_slurm)
+    assert sum(rel.endswith("/run.h5") for rel in files_slurm) == n_simulate
     assert sorted(files_slurm) == sorted(files_local)
     for rel, path in files_slurm.items():
         _assert_same_content(path, files_local[rel])
