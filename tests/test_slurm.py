@@ -472,9 +472,10 @@ def test_jamflow_simulate_two_ranks_in_slurm_match_one_rank(slurm: Cluster, tmp_
 # A simulation killed at its Slurm time limit resumes when Snakemake resubmits it
 # --------------------------------------------------------------------------------------------
 
-#: One simulate job of ~2 minutes of one core (set I, N=1024, rate 5e-3, strain 4, a frame
+#: One simulate job of ~2-3 minutes of one core (set I, N=1024, rate 5e-3, strain 4, a frame
 #: every 0.25): Slurm's smallest time limit is 1 minute, and slurmctld enforces it only every
 #: 30 s, so attempt 1 is killed after 60-90 s, part-way, and attempt 2 (10 minutes) finishes.
+#: Measured here (load ~4 on 2 cores): attempt 1 got to frame 5 of 16; 4 min for the test.
 RESUBMIT_CONFIG = """\
 seeds: [1]
 campaign:
@@ -526,5 +527,10 @@ def test_simulate_killed_at_time_limit_resumes_on_retry(slurm: Cluster, tmp_path
         strains = np.asarray(run.strains)
         assert run.complete
         resumes = run.attrs["lammps_resume_inputs"]
-    np.testing.assert_allclose(strains, np.arange(17) * 0.25, atol=1e-9)
-    assert len(resumes) == 1, f"attempt 2 should resume once, not start over: {len(resumes)}"
+    np.testing.assert_allclose(strains, np.arange(17) * 0.25, atol=1e-9)  # none lost, none twice
+    # inputs after the first: the start from the prepared packing, then attempt 2's resume
+    resumed = [int(m) for text in resumes for m in re.findall(r"resume after frame (\d+)", text)]
+    assert len(resumed) == 1 and 0 < resumed[0] < 16, (
+        f"attempt 2 should continue part-way through the run, not start over: {resumed}"
+    )
+    print(f"attempt 1 killed by Slurm's time limit; attempt 2 resumed after frame {resumed[0]}")
