@@ -17,12 +17,14 @@ from __future__ import annotations
 import ctypes
 import json
 import math
+import os
 import re
 import shlex
 import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from importlib import resources
@@ -309,7 +311,22 @@ def resume_input(ps: ParameterSet, seed: int, plan: Plan, frame: int, step: int,
 
 # ----------------------------------------------------------------------------- running
 def find_lmp() -> str:
-    """The ``lmp`` executable: next to this Python (the venv), else on PATH."""
+    """The ``lmp`` executable: the PyPI wheel's binary, else ``lmp`` next to Python or on PATH.
+
+    The wheel's ``lmp`` entry point is a Python wrapper that starts the real binary as a child
+    of its own; run the binary directly (with the wrapper's library path, see
+    :func:`lammps_env`) so that killing jamflow also kills LAMMPS and leaves no orphan.
+    """
+    try:
+        import importlib.util
+
+        spec = importlib.util.find_spec("lammps")
+        if spec is not None and spec.origin:
+            binary = Path(spec.origin).with_name("lmp")
+            if binary.exists() and os.access(binary, os.X_OK):
+                return str(binary)
+    except (ImportError, ValueError):
+        pass
     cand = Path(sys.executable).with_name("lmp")
     if cand.exists():
         return str(cand)
@@ -317,6 +334,24 @@ def find_lmp() -> str:
     if not found:
         raise FileNotFoundError("the LAMMPS executable 'lmp' is not in the venv or on PATH")
     return found
+
+
+def lammps_env() -> dict[str, str]:
+    """Environment for LAMMPS: the pip ``mpich`` library directory on LD_LIBRARY_PATH, as the
+    wheel's own ``lmp`` wrapper sets it (the binary fails on ``libmpi.so.12`` without it)."""
+    env = dict(os.environ)
+    try:
+        from importlib import metadata
+
+        libs = [p for p in (metadata.files("mpich") or []) if "libmpi.so" in str(p)]
+        if libs:
+            mpi_lib = str(Path(libs[0].locate()).parent)
+            old = env.get("LD_LIBRARY_PATH", "")
+            if mpi_lib not in old.split(os.pathsep):
+                env["LD_LIBRARY_PATH"] = f"{old}{os.pathsep}{mpi_lib}" if old else mpi_lib
+    except Exception:  # noqa: BLE001 - no pip mpich: LAMMPS from conda or a module system
+        pass
+    return env
 
 
 def lammps_command(input_name: str, ranks: int = 1, mpi_launcher: str = "mpirun",
@@ -341,6 +376,14 @@ def lammps_command(input_name: str, ranks: int = 1, mpi_launcher: str = "mpirun"
             raise FileNotFoundError(f"MPI launcher {prefix[0]!r} not found")
         prefix[0] = str(venv_bin)
     return prefix + cmd
+
+
+class Terminated(BaseException):
+    """jamflow received SIGTERM while LAMMPS ran."""
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated(f"terminated by signal {signum}")
 
 
 def _die_with_parent() -> None:  # pragma: no cover - runs in the child
@@ -389,7 +432,13 @@ def run_lammps(input_text: str, input_name: str, workdir: Path, label: str, rank
         out.write(f"\n# jamflow: {shlex.join(cmd)}\n".encode())
         out.flush()
         proc = subprocess.Popen(cmd, cwd=workdir, stdout=out, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, preexec_fn=_die_with_parent)
+                                stdin=subprocess.DEVNULL, preexec_fn=_die_with_parent,
+                                env=lammps_env())
+        # SIGTERM (how Snakemake and Slurm stop a job) would end Python without cleanup;
+        # turn it into an exception so LAMMPS is stopped and the stored frames stay valid
+        previous = None
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.signal(signal.SIGTERM, _raise_terminated)
         try:
             while proc.poll() is None:
                 if on_poll is not None:
@@ -399,6 +448,9 @@ def run_lammps(input_text: str, input_name: str, workdir: Path, label: str, rank
             proc.kill()
             proc.wait()
             raise
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGTERM, previous)
     rc = proc.returncode
     if rc != 0:
         err = lammps_error(workdir) or "no ERROR line (killed?)"
@@ -522,25 +574,7 @@ def run_simulation(
         (workdir / DATA_FILE).write_text(initial_data(ps, seed))
         input_name = "run.in"
         (workdir / "frames.txt").write_text("")
-        writer = RunWriter.create(out, {
-            "params": ps.to_dict(),
-            "set_name": ps.name,
-            "protocol": plan.protocol,
-            "rate": plan.rate,
-            "seed": seed,
-            "strain_max": plan.strain_max,
-            "frame_interval": plan.frame_strain,
-            "frame_steps": plan.frame_steps,
-            "n_frames_target": plan.n_frames,
-            "damping": ps.damping,
-            "eta_mass_scaled": ps.eta_mass_scaled,
-            "preparation": preparation_info(ps),
-            "jamflow_version": __version__,
-            "lammps_version": "unknown",
-            "lammps_input": text,
-            "lammps_resume_inputs": [],
-            "workdir": str(workdir),
-        })
+        writer = RunWriter.create(out, run_attrs(ps, seed, plan, workdir, lammps_input=text))
     else:
         last = start_frame - 1
         if start_frame >= plan.n_frames:
@@ -631,6 +665,32 @@ def run_simulation(
     return out
 
 
+def run_attrs(ps: ParameterSet, seed: int, plan: Plan, workdir: Path, **extra: Any
+              ) -> dict[str, Any]:
+    """The attributes a new run file starts with; ``extra`` adds or replaces entries."""
+    attrs = {
+        "params": ps.to_dict(),
+        "set_name": ps.name,
+        "protocol": plan.protocol,
+        "rate": plan.rate,
+        "seed": seed,
+        "strain_max": plan.strain_max,
+        "frame_interval": plan.frame_strain,
+        "frame_steps": plan.frame_steps,
+        "n_frames_target": plan.n_frames,
+        "damping": ps.damping,
+        "eta_mass_scaled": ps.eta_mass_scaled,
+        "preparation": preparation_info(ps),
+        "jamflow_version": __version__,
+        "lammps_version": "unknown",
+        "lammps_input": "",
+        "lammps_resume_inputs": [],
+        "workdir": str(workdir),
+    }
+    attrs.update(extra)
+    return attrs
+
+
 def prepare_packing(
     param_set: str | ParameterSet,
     seed: int,
@@ -689,27 +749,14 @@ def _start_from_packing(packing: Path, out: Path, workdir: Path, ps: ParameterSe
         f0 = prep.frame(0)
     frame = FrameData(index=0, strain=0.0, step=f0.step, box=f0.box, arrays=dict(f0.arrays),
                       meta=dict(f0.meta), origin=f0.origin)
-    writer = RunWriter.create(out, {
-        "params": ps.to_dict(),
-        "set_name": ps.name,
-        "protocol": plan.protocol,
-        "rate": plan.rate,
-        "seed": seed,
-        "strain_max": plan.strain_max,
-        "frame_interval": plan.frame_strain,
-        "frame_steps": plan.frame_steps,
-        "n_frames_target": plan.n_frames,
-        "damping": ps.damping,
-        "eta_mass_scaled": ps.eta_mass_scaled,
-        "preparation": attrs.get("preparation", preparation_info(ps)),
-        "preparation_result": attrs.get("preparation_result", {}),
-        "packing": str(packing),
-        "jamflow_version": __version__,
-        "lammps_version": attrs.get("lammps_version", "unknown"),
-        "lammps_input": attrs.get("lammps_input", ""),
-        "lammps_resume_inputs": [],
-        "workdir": str(workdir),
-    })
+    writer = RunWriter.create(out, run_attrs(
+        ps, seed, plan, workdir,
+        preparation=attrs.get("preparation", preparation_info(ps)),
+        preparation_result=attrs.get("preparation_result", {}),
+        packing=str(packing),
+        lammps_version=attrs.get("lammps_version", "unknown"),
+        lammps_input=attrs.get("lammps_input", ""),
+    ))
     writer.append(frame)
     tag = plan.frame_tag(0, f0.step)
     shutil.copy(restart, workdir / "restarts" / f"frame.{tag}.restart")
