@@ -10,9 +10,11 @@ slurm-no-account: true
 # sacct answers nothing without slurmdbd, and the plugin then waits forever for jobs it cannot
 # see; squeue asks slurmctld, which keeps finished jobs for MinJobAge (600 s in up.sh).
 slurm-status-command: squeue
-# The first status check comes after 40 s by default; the test jobs take a few seconds.
+# The plugin's status interval starts here (default 40 s), grows by 10 s with every check that
+# finds no finished job (up to 180 s) and drops back here when one has finished. The test jobs
+# take seconds, so start low.
 slurm-init-seconds-before-status-checks: 2
-# Poll every 2 s after that (the default backs off up to 180 s).
+# Snakemake's own interval, used by the plugin only before its first check.
 seconds-between-status-checks: 2
 # Keep sbatch logs of successful jobs too, so that a failing test can show them.
 slurm-keep-successful-logs: true

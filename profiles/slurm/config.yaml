@@ -23,8 +23,9 @@ jobs: 200
 # is shorter the plugin switches to sacct by itself.
 slurm-status-command: squeue
 
-# Seconds before the first status check of a new job (plugin default 40; checks back off to
-# 180 s). Simulations run for hours, so there is nothing to gain from polling sooner.
+# Status checks start at this interval (plugin default 40 s), grow by 10 s with every check that
+# finds no finished job (up to 180 s), and drop back to it when one has finished. Simulations
+# run for hours, so there is nothing to gain from polling sooner.
 slurm-init-seconds-before-status-checks: 40
 
 # How many times a failed job is resubmitted. simulate's runtime grows with `attempt`, and a
