@@ -7,6 +7,9 @@ tests skip, with the reason, when they cannot have a cluster: not root, no apt-g
 registry (up.sh exit 2), or daemons that do not come up.
 
 Every test here is marked ``slurm`` (and ``slow``): ``pytest -m "not slurm"`` leaves them out.
+Measured here (2 shared cores): about 4.5 minutes in all, of which the campaign test (the tiny
+campaign through Slurm, then locally) is 4. The time-limit/resubmission test takes another ~4
+minutes and runs only with ``JAMFLOW_SLURM_LONG=1``.
 """
 
 from __future__ import annotations
