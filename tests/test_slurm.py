@@ -478,7 +478,7 @@ def test_jamflow_simulate_two_ranks_in_slurm_match_one_rank(slurm: Cluster, tmp_
 #: One simulate job of ~2-3 minutes of one core (set I, N=1024, rate 5e-3, strain 4, a frame
 #: every 0.25): Slurm's smallest time limit is 1 minute, and slurmctld enforces it only every
 #: 30 s, so attempt 1 is killed after 60-90 s, part-way, and attempt 2 (10 minutes) finishes.
-#: Measured here (load ~4 on 2 cores): attempt 1 got to frame 5 of 16; 4 min for the test.
+#: Measured here: attempt 1 got to frame 5 (load ~4 on 2 cores) or 9 (load ~2) of 16; 3-4 min.
 RESUBMIT_CONFIG = """\
 seeds: [1]
 campaign:
@@ -518,7 +518,10 @@ def test_simulate_killed_at_time_limit_resumes_on_retry(slurm: Cluster, tmp_path
         timeout=900,
     )
     sim_jobs = [jobid for jobid, logfile in SUBMITTED.findall(log) if "rule_simulate" in logfile]
-    assert len(sim_jobs) == 2, f"expected two submissions of simulate, got {sim_jobs}"
+    assert len(sim_jobs) == 2, (
+        f"expected two submissions of simulate, got {sim_jobs}: with one, attempt 1 finished"
+        " within its 1-minute limit (a faster machine: raise strain_max in RESUBMIT_CONFIG)"
+    )
     first, second = (slurm.job_record(j) for j in sim_jobs)
     assert first.get("JobState") == "TIMEOUT", first
     assert second.get("JobState") == "COMPLETED", second
