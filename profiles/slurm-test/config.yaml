@@ -30,7 +30,8 @@ latency-wait: 5
 # Show the shell commands, and the reason of a failure, in the log the test reads.
 printshellcmds: true
 show-failed-logs: true
-# One sbatch job per group of analysis jobs, not one per frame.
+# analyze (and diagnostics) jobs go in group "analysis", 8 of its connected pieces per sbatch
+# job: the tiny campaign's 12 analyze jobs become 2 submissions.
 groups:
   - analyze=analysis
 group-components:

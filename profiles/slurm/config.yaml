@@ -50,8 +50,11 @@ show-failed-logs: true
 # Keep each job's sbatch log (.snakemake/slurm_logs/...) even when it succeeded.
 slurm-keep-successful-logs: true
 
-# Bundle the per-frame analysis jobs: every `analyze` job joins group "analysis", and up to 100
-# of them go into one sbatch submission, instead of one tiny job per strain frame.
+# Bundle the short analysis jobs (one `analyze` per run and analysis variant, and the
+# `diagnostics` plot of each): they form group "analysis" (the rules declare it; this line
+# keeps `analyze` in it whatever the rule says), and up to 100 of the group's connected pieces
+# go into one sbatch submission instead of one tiny job each. A bundle starts once all its
+# inputs exist.
 groups:
   - analyze=analysis
 group-components:
