@@ -114,7 +114,7 @@ def test_sci_and_caption(agg):
     assert sci(2.5e-3) == r"2.5\times10^{-3}"
     assert sci(0.0) == "0"
     sub = agg[(agg["set"] == "II")]
-    assert caption(sub) == "set II | N = 128 | 4 seeds | rate: quasi-static"
+    assert caption(sub) == "set II | N = 128 | 4 seeds | rate: quasi-static | eps: 1e-08"
 
 
 # -- Fig. 2 and 3 ------------------------------------------------------------------------
@@ -147,7 +147,7 @@ def test_fig3_stress_and_P_inf_for_mu_0_1(agg, tmp_path):
     for r in RATES:
         lab = f"$\\dot\\gamma = {sci(r)}$"
         cond = dict(mu=0.1, rate=r, protocol="finite_rate")
-        assert_curve(ca[f"sxy|{lab}"], expected(agg, "sxy", "strain", **cond))
+        assert_curve(ca[f"shear_stress|{lab}"], expected(agg, "shear_stress", "strain", **cond))
         assert_curve(cb[f"P_inf|{lab}"], expected(agg, "P_inf", "Z_mu", **cond))
     assert "epsilon/\\sigma^2" in ax_a.get_ylabel()  # units of stress
     assert "set III" in ax_a.get_title(loc="left")
@@ -280,7 +280,7 @@ def test_run_diagnostics_draws_the_run(frames, tmp_path):
     a0, a1, a2, a3 = fig.axes
     base = one[one["epsilon"] == 1e-3].sort_values("strain")
     l0, l1, l2, l3 = (lines_by_gid(a) for a in (a0, a1, a2, a3))
-    np.testing.assert_allclose(l0["sxy"][1], base["sxy"])
+    np.testing.assert_allclose(l0["shear_stress"][1], base["shear_stress"])
     np.testing.assert_allclose(l0["pressure"][1], base["pressure"])
     # The synthetic table has exactly one unconverged frame (frame 3).
     np.testing.assert_allclose(l0["unconverged"][0], base.loc[base["frame"] == 3, "strain"])
@@ -648,7 +648,7 @@ def test_empty_epsilon_is_still_drawn(agg, frames, tmp_path):
     one = frames[(frames["set"] == "II") & (frames["epsilon"] == 1e-3)].assign(epsilon=np.nan)
     fig = F.run_diagnostics(one, tmp_path / "d")
     np.testing.assert_allclose(
-        lines_by_gid(fig.axes[0])["sxy"][1], one.sort_values("strain")["sxy"]
+        lines_by_gid(fig.axes[0])["shear_stress"][1], one.sort_values("strain")["shear_stress"]
     )
 
 
@@ -709,3 +709,25 @@ def test_cli_frame_figures_from_a_run_file(tmp_path, monkeypatch):
     write_run(tmp_path / "nomu.h5", hand_network(), attrs)
     with pytest.raises(KeyError, match="records no friction coefficient 'mu'"):
         run_cli(["fig1b", "--run", str(tmp_path / "nomu.h5"), "--out", str(tmp_path / "x")])
+
+
+def test_figures_show_the_si_epsilon_when_several_were_analysed(agg, tmp_path):
+    # The quasi-static mu = 0.1 runs also analysed at epsilon = 1e-3 (as for Fig. 5).
+    extra = agg[agg["set"] == "IV"].assign(epsilon=1e-3, mean=lambda d: d["mean"] + 5.0)
+    both = pd.concat([agg, extra], ignore_index=True)
+    fig = F.fig4(both, tmp_path / "f4")
+    curves = errorbars(fig.axes[0])
+    assert set(curves) == {"mean_contact_force|quasi-static", "mean_total_force|quasi-static"}
+    assert_curve(
+        curves["mean_contact_force|quasi-static"],
+        expected(agg, "mean_contact_force", "Z_mu", mu=0.1, protocol="quasistatic"),
+    )
+    assert "eps: 1e-08" in fig.axes[0].get_title(loc="left")
+    # An explicit epsilon wins.
+    fig = F.fig4(both, tmp_path / "f4b", epsilon=1e-3)
+    x, y, _ = errorbars(fig.axes[0])["mean_contact_force|quasi-static"]
+    assert np.all(y > 5.0)
+    # Without the SI's epsilon among them, every epsilon is drawn, told apart in the legend.
+    only = pd.concat([extra, extra.assign(epsilon=1e-6)], ignore_index=True)
+    fig = F.fig4(only, tmp_path / "f4c")
+    assert len(errorbars(fig.axes[0])) == 4
