@@ -47,8 +47,9 @@ def simulate_runtime(wildcards, attempt):
         steps = e.strain_max / rate / e.parameters["dt"]
     else:
         steps = e.strain_max / (e.frame_interval or e.parameters["delta_gamma"]) * 2e5
-    # ~1e7 atom-steps per second per core, measured by benchmarks/bench_simulate.py
-    minutes = n * steps / 1e7 / 60 / e.ranks
+    # ~4e6 atom-steps per second per core (3.4-5.3e6 measured by benchmarks/bench_simulate.py
+    # and bench_mpi_ranks.py); ranks are assumed to scale perfectly
+    minutes = n * steps / 4e6 / 60 / e.ranks
     return int(max(10, 3 * minutes) * attempt)
 
 
