@@ -12,6 +12,7 @@ import re
 import shutil
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -169,6 +170,16 @@ def test_nothing_left_to_do_after_the_run(finished_campaign):
     proc = snakemake("-n", "--cores", "2", "--configfile", "config/test.yaml",
                      cwd=finished_campaign)
     assert "Nothing to be done" in proc.stdout + proc.stderr
+
+
+@pytest.mark.slow
+def test_report_bundles_every_figure(finished_campaign, tmp_path):
+    report = tmp_path / "report.zip"
+    snakemake("--report", str(report), "--configfile", "config/test.yaml",
+              cwd=finished_campaign)
+    names = zipfile.ZipFile(report).namelist()
+    for fig in ("fig1b", "fig2", "fig3", "fig4", "fig5", "fig6", "packing", "diagnostics"):
+        assert any(name.endswith(f"{fig}.png") for name in names), fig
 
 
 def edited_plan(work: Path, mutate) -> dict[str, int]:

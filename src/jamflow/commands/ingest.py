@@ -50,14 +50,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="jamflow ingest", description=__doc__)
-    add_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return run(args)
-    except (ValueError, FileNotFoundError, KeyError) as exc:
-        print(f"jamflow ingest: error: {exc}", file=sys.stderr)
-        return 1
+    """``python -m jamflow.commands.ingest``: the same as ``jamflow ingest``."""
+    from jamflow.cli import main as cli_main
+
+    return cli_main(["ingest", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

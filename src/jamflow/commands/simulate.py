@@ -79,15 +79,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry point (``python -m jamflow.commands.simulate``)."""
-    parser = argparse.ArgumentParser(prog="jamflow simulate", description=__doc__)
-    add_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return run(args)
-    except (ValueError, FileNotFoundError, KeyError) as exc:
-        print(f"jamflow simulate: error: {exc}", file=sys.stderr)
-        return 1
+    """``python -m jamflow.commands.simulate``: the same as ``jamflow simulate``."""
+    from jamflow.cli import main as cli_main
+
+    return cli_main(["simulate", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":
