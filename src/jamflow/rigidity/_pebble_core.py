@@ -7,8 +7,9 @@ State of the game
 ``tail[e], head[e]``  orientation of an active edge: covered by a pebble of ``tail[e]``
 ``off, inc``          CSR incidence lists: the edges touching v are ``inc[off[v]:off[v+1]]``
 
-Out-edges of ``w`` are the active incident edges with ``tail == w``. A directed search moves a
-pebble from a vertex ``x`` to the search root by reversing the path root -> ... -> x.
+Out-edges of ``w`` are the active incident edges with ``tail == w``; each vertex keeps them in
+``outs[w, :nout[w]]`` (at most k: every out-edge holds one of its pebbles). A directed search
+moves a pebble from a vertex ``x`` to the search root by reversing the path root -> ... -> x.
 
 Invariant used throughout (Lee & Streinu 2008): for any vertex set V',
 ``peb(V') + span(V') + out(V') = k |V'|``, where ``span`` counts active edges inside V' and
@@ -30,7 +31,19 @@ from jamflow._graph import incidence
 
 
 @njit(cache=True)
-def _find_pebble_pair(a, b, k, peb, active, tail, head, off, inc, stamp, epoch, parent, origin,
+def _move_out_edge(f, old_tail, new_tail, outs, nout):
+    """Edge f now leaves ``new_tail`` instead of ``old_tail`` (out-lists of at most k edges)."""
+    for j in range(nout[old_tail]):
+        if outs[old_tail, j] == f:
+            nout[old_tail] -= 1
+            outs[old_tail, j] = outs[old_tail, nout[old_tail]]
+            break
+    outs[new_tail, nout[new_tail]] = f
+    nout[new_tail] += 1
+
+
+@njit(cache=True)
+def _find_pebble_pair(a, b, k, peb, tail, head, outs, nout, stamp, epoch, parent, origin,
                       queue):
     """Bring one free pebble to ``a`` or ``b`` (whichever is nearer and not full).
 
@@ -54,10 +67,8 @@ def _find_pebble_pair(a, b, k, peb, active, tail, head, off, inc, stamp, epoch, 
     while qh < qt:
         w = queue[qh]
         qh += 1
-        for p in range(off[w], off[w + 1]):
-            e = inc[p]
-            if not active[e] or tail[e] != w:
-                continue
+        for j in range(nout[w]):
+            e = outs[w, j]
             x = head[e]
             if stamp[x] == epoch:
                 continue
@@ -75,6 +86,7 @@ def _find_pebble_pair(a, b, k, peb, active, tail, head, off, inc, stamp, epoch, 
                     t = tail[f]
                     tail[f] = y
                     head[f] = t
+                    _move_out_edge(f, t, y, outs, nout)
                     y = t
                 peb[root] += 1
                 return True, qt
@@ -82,8 +94,8 @@ def _find_pebble_pair(a, b, k, peb, active, tail, head, off, inc, stamp, epoch, 
 
 
 @njit(cache=True)
-def _reach(sources, n_sources, peb, active, tail, head, off, inc, stamp, epoch, queue,
-           stop_at_pebble, a, b):
+def _reach(sources, n_sources, peb, head, outs, nout, stamp, epoch, queue, stop_at_pebble, a,
+           b):
     """Vertices reachable along out-edges from ``sources[:n_sources]``.
 
     Returns ``(n_reached, hit)``: the reached vertices are ``queue[:n_reached]``. With
@@ -101,11 +113,8 @@ def _reach(sources, n_sources, peb, active, tail, head, off, inc, stamp, epoch, 
     while qh < qt:
         w = queue[qh]
         qh += 1
-        for p in range(off[w], off[w + 1]):
-            e = inc[p]
-            if not active[e] or tail[e] != w:
-                continue
-            x = head[e]
+        for j in range(nout[w]):
+            x = head[outs[w, j]]
             if stamp[x] == epoch:
                 continue
             stamp[x] = epoch
@@ -145,6 +154,10 @@ def play(n, eu, ev, k, l):
     parent = np.zeros(n, np.int64)
     origin = np.zeros(n, np.int64)
     queue = np.empty(n, np.int64)
+    # out-edges of every vertex: at most k, one per pebble it has spent; searches walk these
+    # instead of the full incidence lists
+    outs = np.empty((n, k), np.int64)
+    nout = np.zeros(n, np.int64)
     # Stressed regions, as a union-find over vertices. Each region is a union of intersecting
     # failed-search blocks. In the lower range (l <= k) two tight sets that share a vertex
     # share a tight intersection, their union is tight and no independent edge runs between
@@ -163,8 +176,8 @@ def play(n, eu, ev, k, l):
         ok = True
         while peb[a] + peb[b] < l + 1:
             epoch += 1
-            found, nv = _find_pebble_pair(a, b, k, peb, active, tail, head, off, inc, stamp,
-                                          epoch, parent, origin, queue)
+            found, nv = _find_pebble_pair(a, b, k, peb, tail, head, outs, nout, stamp, epoch,
+                                          parent, origin, queue)
             if not found:
                 ok = False
                 break
@@ -177,6 +190,8 @@ def play(n, eu, ev, k, l):
                 tail[e] = b
                 head[e] = a
                 peb[b] -= 1
+            outs[tail[e], nout[tail[e]]] = e
+            nout[tail[e]] += 1
             active[e] = True
             continue
         # Redundant: the failed search visited exactly the vertices reachable from {a, b},
@@ -188,9 +203,9 @@ def play(n, eu, ev, k, l):
         nr = nv
         for q in range(nr):
             w = queue[q]
-            for p in range(off[w], off[w + 1]):
-                f = inc[p]
-                if active[f] and tail[f] == w and stamp[head[f]] == epoch:
+            for j in range(nout[w]):
+                f = outs[w, j]
+                if stamp[head[f]] == epoch:
                     stressed[f] = True
         if use_regions:
             ra = _find_root(region, a)
@@ -219,6 +234,12 @@ def rigid_components(n, eu, ev, k, l, active, peb, tail, head, off, inc):
     tail = tail.copy()
     head = head.copy()
     label = np.full(n, -1, np.int64)
+    outs = np.empty((n, k), np.int64)
+    nout = np.zeros(n, np.int64)
+    for e in range(m):
+        if active[e]:
+            outs[tail[e], nout[tail[e]]] = e
+            nout[tail[e]] += 1
     stamp = np.zeros(n, np.int64)      # search epochs
     inset = np.zeros(n, np.int64)      # membership of R (== 2*c+1) and A (== 2*c+2) for test c
     excluded = np.zeros(n, np.bool_)
@@ -241,8 +262,8 @@ def rigid_components(n, eu, ev, k, l, active, peb, tail, head, off, inc):
             continue
         while peb[a] + peb[b] < l:
             epoch += 1
-            found, _ = _find_pebble_pair(a, b, k, peb, active, tail, head, off, inc, stamp,
-                                         epoch, parent, origin, queue)
+            found, _ = _find_pebble_pair(a, b, k, peb, tail, head, outs, nout, stamp, epoch,
+                                         parent, origin, queue)
             if not found:
                 raise RuntimeError("pebble game invariant broken: cannot gather l pebbles")
         if peb[a] + peb[b] > l:
@@ -250,8 +271,7 @@ def rigid_components(n, eu, ev, k, l, active, peb, tail, head, off, inc):
         epoch += 1
         sources[0] = a
         sources[1] = b
-        nr, hit = _reach(sources, 2, peb, active, tail, head, off, inc, stamp, epoch, queue,
-                         True, a, b)
+        nr, hit = _reach(sources, 2, peb, head, outs, nout, stamp, epoch, queue, True, a, b)
         if hit:
             continue
         test += 1
@@ -285,13 +305,11 @@ def rigid_components(n, eu, ev, k, l, active, peb, tail, head, off, inc):
         stack_top = 0
         for q in range(na):
             w = anc[q]
-            for p in range(off[w], off[w + 1]):
-                f = inc[p]
-                if active[f] and tail[f] == w:
-                    y = head[f]
-                    if inset[y] != r_mark and inset[y] != a_mark:
-                        excluded[w] = True
-                        break
+            for j in range(nout[w]):
+                y = head[outs[w, j]]
+                if inset[y] != r_mark and inset[y] != a_mark:
+                    excluded[w] = True
+                    break
             if excluded[w]:
                 queue[nr + stack_top] = w  # reuse the tail of queue as a stack
                 stack_top += 1
