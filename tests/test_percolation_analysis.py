@@ -157,3 +157,48 @@ def test_all_rattler_frame_has_undefined_ratios():
     for key in ("floppy_per_particle", "redundant_fraction", "largest_cluster_fraction_nr",
                 "P_inf_nr", "mean_contact_force", "mean_total_force"):
         assert np.isnan(r[key]), key
+
+
+def copies_among_3x3_images(n, ci, cj, shift, members):
+    """The SI's method (section IV), built independently with networkx: the cluster together
+    with its 8 neighbouring images on a 3 x 3 periodic supercell; 9 connected copies = no
+    spanning, 3 = one direction, 1 = both."""
+    import networkx as nx
+
+    g = nx.Graph()
+    inside = members[ci] & members[cj]
+    for v in np.flatnonzero(members):
+        for ix in range(3):
+            for iy in range(3):
+                g.add_node((int(v), ix, iy))
+    for a, b, (sx, sy) in zip(ci[inside], cj[inside], shift[inside], strict=True):
+        for ix in range(3):
+            for iy in range(3):
+                g.add_edge((int(a), ix, iy), (int(b), (ix + sx) % 3, (iy + sy) % 3))
+    return nx.number_connected_components(g)
+
+
+# (3, 3) clusters are rigid without wrapping, so these samples cover all three outcomes:
+# finite (9 copies), spanning x only or y only (3) and spanning both (1)
+@pytest.mark.parametrize("keep,seed,expected", [
+    (0.40, 1, 9), (0.42, 2, 9), (0.42, 1, 3), (0.42, 5, 3), (0.50, 2, 1), (0.60, 6, 1),
+])
+def test_winding_percolation_agrees_with_the_3x3_image_count(keep, seed, expected):
+    net = lattice_network(12, 12, keep=keep, tilt_sites=3, rng=seed)
+    res = analyze_frame(net, AnalysisParams(mu=1.0, k=3, l=3))
+    members = res.vertex_cluster == res.largest_cluster
+    copies = copies_among_3x3_images(net.n_particles, net.i, net.j, net.shift, members)
+    assert copies == expected
+    r = res.row
+    assert copies == (1 if r["percolating"] else 3 if (r["spans_x"] or r["spans_y"]) else 9)
+    assert r["P_inf"] == (r["largest_cluster_size"] / net.n_particles if copies == 1 else 0.0)
+
+
+def test_3x3_count_on_hand_built_strips():
+    net = lattice_network(12, 12, tilt_sites=2, shuffle=False)
+    col, row = rows_and_cols(12, 12)
+    for mask, copies in ((np.ones(144, bool), 1), (row < 3, 3), ((row < 4) & (col < 4), 9)):
+        assert copies_among_3x3_images(144, net.i, net.j, net.shift, mask) == copies
+        perc = cluster_percolation(144, net.i, net.j, net.shift, np.where(mask, 0, -1), 1)
+        rank = 2 if perc.spans_both[0] else int(perc.spans_x[0] or perc.spans_y[0])
+        assert {2: 1, 1: 3, 0: 9}[rank] == copies
