@@ -9,7 +9,8 @@ from pathlib import Path
 def add_arguments(p):
     p.add_argument("run", type=Path, help="per-run HDF5 file (from `jamflow simulate` or "
                    "`jamflow ingest`)")
-    p.add_argument("--out", type=Path, required=True, help="per-frame table (.csv)")
+    p.add_argument("--out", type=Path, required=True,
+                   help="per-frame table: .csv, or .parquet (needs pyarrow)")
     p.add_argument("--mu", type=float, default=None,
                    help="friction coefficient (default: the run's parameter set)")
     p.add_argument("--epsilon", type=float, default=None,
@@ -52,7 +53,14 @@ def run(args) -> int:
     )
     args.out.parent.mkdir(parents=True, exist_ok=True)
     tmp = args.out.with_suffix(args.out.suffix + ".part")
-    table.to_csv(tmp, index=False)
+    if args.out.suffix == ".parquet":
+        try:
+            table.to_parquet(tmp, index=False)
+        except ImportError as exc:
+            raise ValueError(f"--out {args.out}: writing Parquet needs pyarrow ({exc}); "
+                             "use a .csv file") from None
+    else:
+        table.to_csv(tmp, index=False)
     tmp.replace(args.out)  # never leave a half-written table that looks complete
     print(f"jamflow analyze: {len(table)} frames of {args.run} -> {args.out}", file=sys.stderr)
     return 0
