@@ -1,6 +1,7 @@
 """The shear protocols: affine loading in a quasi-static step, valid frames, damping modes."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -174,6 +175,9 @@ def test_launcher_command_forms():
     assert cmd[1:5] == ["--bind-to", "none", "-np", "4"] and cmd[5] == "lmp"
     cmd = lammps_command("run.in", 3, "mpirun -n {ranks} --verbose", lmp="lmp")
     assert cmd[1:5] == ["-n", "3", "--verbose", "lmp"]
+    # the workflow's default launcher resource is "": several ranks then mean mpirun
+    cmd = lammps_command("run.in", 2, "", lmp="lmp")
+    assert Path(cmd[0]).name == "mpirun" and cmd[1:4] == ["-np", "2", "lmp"]
     with pytest.raises(ValueError, match="ranks"):
         lammps_command("run.in", 0, lmp="lmp")
     with pytest.raises(FileNotFoundError, match="no-such-launcher"):

@@ -366,6 +366,8 @@ def lammps_command(input_name: str, ranks: int = 1, mpi_launcher: str = "mpirun"
     cmd = [lmp or find_lmp(), "-in", input_name, "-log", "log.lammps", "-nocite"]
     if ranks == 1:
         return cmd
+    if not mpi_launcher.strip():
+        mpi_launcher = "mpirun"  # the workflow's default resource is "" (one-rank runs)
     if "{ranks}" in mpi_launcher:
         prefix = shlex.split(mpi_launcher.replace("{ranks}", str(ranks)))
     else:
