@@ -94,21 +94,17 @@ def _find_pebble_pair(a, b, k, peb, tail, head, outs, nout, stamp, epoch, parent
 
 
 @njit(cache=True)
-def _reach(sources, n_sources, peb, head, outs, nout, stamp, epoch, queue, stop_at_pebble, a,
-           b):
-    """Vertices reachable along out-edges from ``sources[:n_sources]``.
+def _reach_pair(a, b, peb, head, outs, nout, stamp, epoch, queue):
+    """Vertices reachable along out-edges from {a, b}, stopping at a free pebble elsewhere.
 
-    Returns ``(n_reached, hit)``: the reached vertices are ``queue[:n_reached]``. With
-    ``stop_at_pebble`` the search stops (``hit`` True) at the first vertex other than ``a``/``b``
-    holding a free pebble.
+    Returns ``(n_reached, hit)``: the reached vertices are ``queue[:n_reached]``; ``hit`` is
+    True when the search stopped at a vertex other than ``a``/``b`` holding a free pebble.
     """
-    qt = 0
-    for s in range(n_sources):
-        v = sources[s]
-        if stamp[v] != epoch:
-            stamp[v] = epoch
-            queue[qt] = v
-            qt += 1
+    stamp[a] = epoch
+    stamp[b] = epoch
+    queue[0] = a
+    queue[1] = b
+    qt = 2
     qh = 0
     while qh < qt:
         w = queue[qh]
@@ -120,7 +116,7 @@ def _reach(sources, n_sources, peb, head, outs, nout, stamp, epoch, queue, stop_
             stamp[x] = epoch
             queue[qt] = x
             qt += 1
-            if stop_at_pebble and peb[x] > 0 and x != a and x != b:
+            if peb[x] > 0:  # x is neither a nor b: both are stamped
                 return qt, True
     return qt, False
 
@@ -247,7 +243,6 @@ def rigid_components(n, eu, ev, k, l, active, peb, tail, head, off, inc):
     origin = np.zeros(n, np.int64)
     queue = np.empty(n, np.int64)
     anc = np.empty(n, np.int64)
-    sources = np.empty(2, np.int64)
     epoch = 0
     n_clusters = 0
     test = 0
@@ -269,9 +264,7 @@ def rigid_components(n, eu, ev, k, l, active, peb, tail, head, off, inc):
         if peb[a] + peb[b] > l:
             continue  # a tight set holding a and b carries exactly l free pebbles
         epoch += 1
-        sources[0] = a
-        sources[1] = b
-        nr, hit = _reach(sources, 2, peb, head, outs, nout, stamp, epoch, queue, True, a, b)
+        nr, hit = _reach_pair(a, b, peb, head, outs, nout, stamp, epoch, queue)
         if hit:
             continue
         test += 1
