@@ -205,7 +205,8 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams) -> FrameResul
     else:
         edges = pairs
     k, l = params.kl
-    game = pebble_game(n_nr, edges, k, l)
+    # positions only order the game's work (cache locality); its results do not depend on them
+    game = pebble_game(n_nr, edges, k, l, positions=network.positions[nonrattler])
 
     labels_nr = np.asarray(game.vertex_cluster)
     vertex_cluster = np.full(n, -1, dtype=np.int64)

@@ -24,11 +24,12 @@ plain game (:mod:`jamflow.rigidity._pebble_core`). Both give identical results.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from jamflow.rigidity import _contracted, _pebble_core
+from jamflow.rigidity import _contracted, _locality, _pebble_core
 
 __all__ = ["PebbleGameResult", "pebble_game", "check_kl"]
 
@@ -60,7 +61,9 @@ class PebbleGameResult:
     k, l : int
     n_vertices, n_edges : int
     independent : (E,) bool
-        Edge was covered by a pebble when the edges were inserted in the given order.
+        Edge was covered by a pebble when the edges were inserted in the given order. For the
+        contracted game it is computed on first access, by replaying only the stressed edges in
+        the given order (every other edge is independent in any order); nothing else needs it.
     stressed : (E,) bool
         Edge lies on a circuit of the (k, l)-sparsity matroid, i.e. in an over-constrained
         region: every redundant edge and every independent edge of the smallest tight block a
@@ -88,16 +91,26 @@ class PebbleGameResult:
     l: int
     n_vertices: int
     n_edges: int
-    independent: np.ndarray
     stressed: np.ndarray
+    _n_independent: int
+    _independent: np.ndarray | None
+    _replay_independent: Callable[[], np.ndarray] | None
     _vertex_cluster: np.ndarray | None
     _n_clusters: int
-    _edges: np.ndarray
+    _eu: np.ndarray
+    _ev: np.ndarray
     search_visits: int = -1
 
     @property
+    def independent(self) -> np.ndarray:
+        if self._independent is None:
+            # a cache on a frozen result: the value is a function of the inputs alone
+            object.__setattr__(self, "_independent", _readonly(self._replay_independent()))
+        return self._independent
+
+    @property
     def n_independent(self) -> int:
-        return int(self.independent.sum())
+        return self._n_independent
 
     @property
     def n_redundant(self) -> int:
@@ -139,8 +152,8 @@ class PebbleGameResult:
         lab = self._vertex_cluster
         if self.n_edges == 0:
             return _readonly(np.zeros(0, np.int64))
-        la = lab[self._edges[:, 0]]
-        lb = lab[self._edges[:, 1]]
+        la = lab[self._eu]
+        lb = lab[self._ev]
         return _readonly(np.where(la == lb, la, -1))
 
     @property
@@ -151,6 +164,22 @@ class PebbleGameResult:
 
 
 ALGORITHMS = ("auto", "contracted", "plain")
+
+
+def _vertex_rank(positions, n: int) -> np.ndarray:
+    """(n,) int32 local number of each vertex along a path through space; empty: identity."""
+    if positions is None:
+        return np.zeros(0, np.int32)
+    pts = np.asarray(positions, dtype=float)
+    if pts.ndim != 2 or pts.shape[0] != n or pts.shape[1] < 2:
+        raise ValueError(
+            f"positions must have shape (n_vertices, d) with d >= 2, i.e. ({n}, 2), got "
+            f"{pts.shape}"
+        )
+    if not np.all(np.isfinite(pts[:, :2])):
+        bad = int(np.flatnonzero(~np.isfinite(pts[:, :2]).all(axis=1))[0])
+        raise ValueError(f"positions[{bad}] = {pts[bad].tolist()} is not finite")
+    return _locality.spatial_order(np.ascontiguousarray(pts[:, :2]), n)
 
 
 def _number_by_smallest_vertex(label: np.ndarray, n_clusters: int) -> np.ndarray:
@@ -168,7 +197,7 @@ def _number_by_smallest_vertex(label: np.ndarray, n_clusters: int) -> np.ndarray
 
 
 def pebble_game(
-    n_vertices: int, edges, k: int = 3, l: int = 2, algorithm: str = "auto"
+    n_vertices: int, edges, k: int = 3, l: int = 2, algorithm: str = "auto", positions=None
 ) -> PebbleGameResult:
     """Play the (k, l) pebble game on a multigraph.
 
@@ -187,6 +216,12 @@ def pebble_game(
         (near-linear cost). ``"plain"`` is the direct game on the original graph, for every
         ``0 <= l < 2k``. ``"auto"`` picks ``"contracted"`` where it applies. Both give the same
         result.
+    positions : array-like, (n, d) float, d >= 2, optional
+        Where the vertices are (the first two coordinates are used). Only the order of the
+        contracted game's work depends on it: vertices are numbered along a path through space
+        so that edges close in space are played close in time, which keeps the game's state in
+        cache. Without it the vertex numbers themselves are taken as that order (right for
+        lattices, wrong for LAMMPS atom ids). The result does not depend on it.
 
     Returns
     -------
@@ -204,16 +239,6 @@ def pebble_game(
     if not np.issubdtype(edges.dtype, np.integer):
         if not np.all(np.mod(edges, 1) == 0):
             raise ValueError("edges must hold integer vertex indices")
-    edges = edges.astype(np.int64)
-    if edges.size and (edges.min() < 0 or edges.max() >= n):
-        bad = int(np.flatnonzero(((edges < 0) | (edges >= n)).any(axis=1))[0])
-        raise ValueError(
-            f"edge {bad} = {edges[bad].tolist()} has a vertex index out of range 0..{n - 1}"
-        )
-    loops = edges[:, 0] == edges[:, 1]
-    if loops.any():
-        bad = int(np.flatnonzero(loops)[0])
-        raise ValueError(f"edge {bad} = {edges[bad].tolist()} is a self-loop")
     if algorithm not in ALGORITHMS:
         raise ValueError(f"algorithm must be one of {ALGORITHMS}, got {algorithm!r}")
     contract_ok = 1 <= l <= k
@@ -222,34 +247,61 @@ def pebble_game(
             f"algorithm='contracted' needs 1 <= l <= k (stressed regions then are disjoint and "
             f"tight); got (k, l) = ({k}, {l})"
         )
-    eu = np.ascontiguousarray(edges[:, 0])
-    ev = np.ascontiguousarray(edges[:, 1])
-    visits = -1  # the plain game does not count its search work
-    if contract_ok and algorithm != "plain":
-        if n >= 2**31 or eu.size >= 2**31:
-            raise ValueError("the contracted game indexes vertices and edges with int32")
-        active, stressed, label, n_clusters, visits = _contracted.play_contracted(
-            n, eu.astype(np.int32), ev.astype(np.int32), k, l, _contracted.state_width(k)
+    if n >= 2**31 or edges.shape[0] >= 2**31:
+        raise ValueError("the pebble game indexes vertices and edges with int32")
+    if not np.issubdtype(edges.dtype, np.integer) or edges.dtype.itemsize > 8:
+        edges = edges.astype(np.int64)
+    eu, ev, bad, why = _locality.split_edges(edges, n)
+    if bad >= 0 and why == 1:
+        raise ValueError(
+            f"edge {bad} = {edges[bad].tolist()} has a vertex index out of range 0..{n - 1}"
         )
-        label = _readonly(label)
+    if bad >= 0:
+        raise ValueError(f"edge {bad} = {edges[bad].tolist()} is a self-loop")
+    rank = _vertex_rank(positions, n)
+    m = eu.size
+    replay = None
+    independent = None
+    if contract_ok and algorithm != "plain":
+        width = _contracted.state_width(k)
+        perm, lu, lv = _locality.edges_in_blocks(n, eu, ev, rank, _locality.BLOCK_SHIFT)
+        active_l, stressed_l, label_l, n_clusters, visits, region = (
+            _contracted.play_contracted(n, lu, lv, k, l, width)
+        )
+        n_independent = int(active_l.sum())
+        stressed = _locality.scatter_flags(stressed_l, perm)
+        label = _readonly(_locality.caller_labels(label_l, rank, n_clusters))
+        del perm, lu, lv, active_l, stressed_l, label_l
+
+        def replay():
+            ids, cu, cv, n_s = _locality.caller_order_replay(n, eu, ev, stressed, region, rank)
+            ind = np.ones(m, np.bool_)
+            ind[ids] = _contracted.play_contracted(n_s, cu, cv, k, l, width, False)[0]
+            return ind
     else:
-        active, stressed, peb, tail, head, off, inc = _pebble_core.play(n, eu, ev, k, l)
+        visits = -1  # the plain game does not count its search work
+        e64, v64 = eu.astype(np.int64), ev.astype(np.int64)
+        independent, stressed, peb, tail, head, off, inc = _pebble_core.play(n, e64, v64, k, l)
+        n_independent = int(independent.sum())
         label = None
         n_clusters = 0
         if l <= k:
             label, n_clusters = _pebble_core.rigid_components(
-                n, eu, ev, k, l, active, peb, tail, head, off, inc
+                n, e64, v64, k, l, independent, peb, tail, head, off, inc
             )
             label = _readonly(_number_by_smallest_vertex(label, n_clusters))
     return PebbleGameResult(
         k=k,
         l=l,
         n_vertices=n,
-        n_edges=int(eu.size),
-        independent=_readonly(active),
+        n_edges=m,
         stressed=_readonly(stressed),
+        _n_independent=n_independent,
+        _independent=None if independent is None else _readonly(independent),
+        _replay_independent=replay,
         _vertex_cluster=label,
         _n_clusters=int(n_clusters),
-        _edges=_readonly(edges),
+        _eu=_readonly(eu),
+        _ev=_readonly(ev),
         search_visits=int(visits),
     )

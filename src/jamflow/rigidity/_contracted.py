@@ -169,11 +169,13 @@ def play_contracted(n, eu, ev, k, l, width, want_clusters=True):
     """Insert the edges in order on the region-contracted graph (``1 <= l <= k``).
 
     ``eu, ev`` are (E,) int32; ``width`` is :func:`state_width`. Returns ``(independent (E,),
-    stressed (E,), label (n,), n_clusters, search_visits)``; ``label`` is the rigid-cluster
-    label of each vertex (-1 outside every tight set of >= 2 vertices), numbered in order of
-    each cluster's smallest vertex; ``search_visits`` counts the contracted vertices visited by
-    all searches (the work, as opposed to the time, which also pays for cache misses). With
-    ``want_clusters=False`` the decomposition is skipped (labels all -1, no clusters).
+    stressed (E,), label (n,), n_clusters, search_visits, region (n,))``; ``label`` is the
+    rigid-cluster label of each vertex (-1 outside every tight set of >= 2 vertices), numbered
+    in order of each cluster's smallest vertex; ``search_visits`` counts the contracted
+    vertices visited by all searches (the work, as opposed to the time, which also pays for
+    cache misses); ``region`` is each vertex's stressed region (its union-find root, int32; a
+    vertex in no region is its own root). With ``want_clusters=False`` the decomposition is
+    skipped (labels all -1, no clusters).
     """
     m = eu.size
     st = np.zeros((n, width), np.int32)
@@ -238,9 +240,9 @@ def play_contracted(n, eu, ev, k, l, width, want_clusters=True):
     stressed = np.empty(m, np.bool_)
     for e in range(m):
         stressed[e] = uf[eu[e]] == uf[ev[e]]
-    label = np.full(n, -1, np.int64)
+    label = np.full(n, -1, np.int32)
     if not want_clusters:
-        return active, stressed, label, 0, visits
+        return active, stressed, label, 0, visits, uf
     n_root_clusters, comp_visits = _contracted_components(n, eu, ev, k, l, active, uf, st,
                                                           tail, head, epoch, queue)
     # canonical numbering: clusters in order of their smallest vertex
@@ -254,7 +256,7 @@ def play_contracted(n, eu, ev, k, l, width, want_clusters=True):
             renum[c] = n_clusters
             n_clusters += 1
         label[v] = renum[c]
-    return active, stressed, label, n_clusters, visits + comp_visits
+    return active, stressed, label, n_clusters, visits + comp_visits, uf
 
 
 @njit(cache=True, inline="always")

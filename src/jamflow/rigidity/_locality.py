@@ -1,0 +1,225 @@
+"""Orders of work for the contracted game: what is close in space is played close in time.
+
+Why
+---
+The game's work is linear in the number of edges (``search_visits``), but its time is set by
+memory latency: each edge touches the state rows of its two ends, and a search touches the rows
+of the vertices it visits. With edges in random order and vertex numbers that are random in
+space (LAMMPS atom ids, for example) every one of those is a cache miss once the state (64
+bytes a vertex) outgrows the L2 cache: about 450 ns an edge at N = 10^6 against 130 ns at
+N = 4096. Played vertex block by vertex block, with vertices numbered along a space-filling
+path, the working set is a front of a few thousand vertices, which stays in cache, and the game
+itself does less work (a region grows from one side instead of from everywhere at once).
+
+What depends on the order
+-------------------------
+Counts, ``stressed`` and the rigid clusters are properties of the matroid, independent of the
+insertion order, so they come from the local order. ``independent`` is the greedy basis in the
+caller's order; it is recomputed on demand by :func:`caller_order_replay`, which plays only the
+stressed edges, region by region, in the caller's order. That is exact because every edge
+outside the stressed regions is a coloop (in every basis) and the edge set of each stressed
+region is a separator of the matroid (a circuit is connected and all its edges are stressed, so
+it lies in one region), and because the (k, l) count matroid of a disjoint union of graphs is
+the direct sum of theirs for ``l >= 1``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+# Edges are played in blocks of 2**BLOCK_SHIFT consecutive (local) vertex numbers, in the
+# caller's order inside a block. Measured on diluted lattices (benchmarks/bench_rigidity.py):
+# exact sorting by the lower end costs 2-5x more than the block sort at N = 10^6 (a scatter to
+# N places), while blocks of 64 vertices (4 kB of state) leave the game's time unchanged.
+BLOCK_SHIFT = 6
+
+
+@njit(cache=True)
+def split_edges(edges, n):
+    """Columns of an (E, 2) integer edge array as two (E,) int32 arrays, checked in one pass.
+
+    Returns ``(eu, ev, bad, why)``: ``bad`` is the first offending edge (-1 if none) and
+    ``why`` 1 for an index outside 0..n-1, 2 for a self-loop.
+    """
+    m = edges.shape[0]
+    eu = np.empty(m, np.int32)
+    ev = np.empty(m, np.int32)
+    for e in range(m):
+        a = edges[e, 0]
+        b = edges[e, 1]
+        if a < 0 or a >= n or b < 0 or b >= n:
+            return eu, ev, e, 1
+        if a == b:
+            return eu, ev, e, 2
+        eu[e] = a
+        ev[e] = b
+    return eu, ev, -1, 0
+
+
+@njit(cache=True)
+def spatial_order(points, n_cells_hint):
+    """Vertex numbers along a boustrophedon path over square cells: (n,) int32 ``rank``.
+
+    ``points`` is (n, d) float, d >= 2 (only the first two coordinates are used); about
+    ``n_cells_hint`` cells cover the bounding box. ``rank[v]`` is v's position on the path,
+    a permutation of 0..n-1. A counting sort: O(n + cells).
+    """
+    n = points.shape[0]
+    rank = np.empty(n, np.int32)
+    if n == 0:
+        return rank
+    x0 = points[0, 0]
+    x1 = x0
+    y0 = points[0, 1]
+    y1 = y0
+    for v in range(n):
+        x0 = min(x0, points[v, 0])
+        x1 = max(x1, points[v, 0])
+        y0 = min(y0, points[v, 1])
+        y1 = max(y1, points[v, 1])
+    w = x1 - x0
+    h = y1 - y0
+    cells = max(n_cells_hint, 1)
+    if w > 0 and h > 0:  # about square cells
+        nx = min(max(int(round(np.sqrt(cells * w / h))), 1), cells)
+        ny = max(int(round(cells / nx)), 1)
+    elif w > 0:  # all points on a horizontal (or vertical, below) line
+        nx, ny = cells, 1
+    elif h > 0:
+        nx, ny = 1, cells
+    else:
+        nx, ny = 1, 1
+    sx = nx / w if w > 0 else 0.0
+    sy = ny / h if h > 0 else 0.0
+    cell = np.empty(n, np.int64)
+    count = np.zeros(nx * ny + 1, np.int64)
+    for v in range(n):
+        ix = min(int((points[v, 0] - x0) * sx), nx - 1)
+        iy = min(int((points[v, 1] - y0) * sy), ny - 1)
+        if iy % 2:
+            ix = nx - 1 - ix  # odd rows run backwards: consecutive cells stay neighbours
+        c = iy * nx + ix
+        cell[v] = c
+        count[c + 1] += 1
+    for c in range(nx * ny):
+        count[c + 1] += count[c]
+    for v in range(n):
+        rank[v] = count[cell[v]]
+        count[cell[v]] += 1
+    return rank
+
+
+@njit(cache=True)
+def edges_in_blocks(n, eu, ev, rank, shift):
+    """Edges renumbered by ``rank`` and sorted (stably) by the block of their lower end.
+
+    ``rank`` is an (n,) int32 permutation (vertex -> local number) or an empty array for the
+    identity. Returns ``(perm (E,) int64, lu (E,) int32, lv (E,) int32)``: local edge p is the
+    caller's edge ``perm[p]``, with ends ``lu[p], lv[p]`` in local numbers.
+    """
+    m = eu.size
+    relabel = rank.size > 0
+    nb = (n >> shift) + 1
+    start = np.zeros(nb + 1, np.int64)
+    for e in range(m):
+        a = rank[eu[e]] if relabel else eu[e]
+        b = rank[ev[e]] if relabel else ev[e]
+        start[(min(a, b) >> shift) + 1] += 1
+    for q in range(nb):
+        start[q + 1] += start[q]
+    perm = np.empty(m, np.int64)
+    lu = np.empty(m, np.int32)
+    lv = np.empty(m, np.int32)
+    for e in range(m):
+        a = rank[eu[e]] if relabel else eu[e]
+        b = rank[ev[e]] if relabel else ev[e]
+        q = min(a, b) >> shift
+        p = start[q]
+        start[q] = p + 1
+        perm[p] = e
+        lu[p] = a
+        lv[p] = b
+    return perm, lu, lv
+
+
+@njit(cache=True)
+def caller_order_replay(n, eu, ev, stressed, region, rank):
+    """The stressed edges, grouped by region and in the caller's order inside each region.
+
+    ``region`` (n,) int32 is the region (union-find root, in local numbers) of each *local*
+    vertex; ``rank`` as in :func:`edges_in_blocks`. The vertices of the regions of two or more
+    vertices are numbered consecutively region by region, in local order inside a region (its
+    spatial locality is kept). Returns ``(edge_ids (S,) int64, cu (S,) int32, cv (S,) int32,
+    n_vertices)``: the replay game on ``n_vertices`` vertices with edges ``cu, cv`` decides the
+    independence of the caller's edges ``edge_ids``.
+    """
+    m = eu.size
+    relabel = rank.size > 0
+    size = np.zeros(n, np.int64)
+    for x in range(n):
+        size[region[x]] += 1
+    start = np.zeros(n + 1, np.int64)  # first compact number of each region (by root)
+    for r in range(n):
+        start[r + 1] = start[r] + (size[r] if size[r] >= 2 else 0)
+    n_vertices = start[n]
+    compact = np.full(n, -1, np.int32)
+    for x in range(n):
+        r = region[x]
+        if size[r] >= 2:
+            compact[x] = start[r]
+            start[r] += 1
+    ecount = np.zeros(n + 1, np.int64)  # counting sort of the edges on their region's root
+    for e in range(m):
+        if stressed[e]:
+            a = rank[eu[e]] if relabel else eu[e]
+            ecount[region[a] + 1] += 1
+    for r in range(n):
+        ecount[r + 1] += ecount[r]
+    n_stressed = ecount[n]
+    edge_ids = np.empty(n_stressed, np.int64)
+    cu = np.empty(n_stressed, np.int32)
+    cv = np.empty(n_stressed, np.int32)
+    for e in range(m):  # stable: the caller's order inside each region
+        if stressed[e]:
+            a = rank[eu[e]] if relabel else eu[e]
+            b = rank[ev[e]] if relabel else ev[e]
+            r = region[a]
+            p = ecount[r]
+            ecount[r] = p + 1
+            edge_ids[p] = e
+            cu[p] = compact[a]
+            cv[p] = compact[b]
+    return edge_ids, cu, cv, n_vertices
+
+
+@njit(cache=True)
+def caller_labels(label_local, rank, n_clusters):
+    """Cluster labels (n,) int64 of the caller's vertices, numbered by their smallest vertex.
+
+    ``label_local`` (n,) holds the labels of the local vertices (-1: no cluster); ``rank`` as in
+    :func:`edges_in_blocks`.
+    """
+    n = label_local.size
+    relabel = rank.size > 0
+    renum = np.full(max(n_clusters, 1), -1, np.int64)
+    label = np.full(n, -1, np.int64)
+    next_label = 0
+    for v in range(n):
+        c = label_local[rank[v]] if relabel else label_local[v]
+        if c < 0:
+            continue
+        if renum[c] < 0:
+            renum[c] = next_label
+            next_label += 1
+        label[v] = renum[c]
+    return label
+
+
+@njit(cache=True)
+def scatter_flags(flags_local, perm):
+    """(E,) bool in the caller's edge order from the local order (local edge p is ``perm[p]``)."""
+    out = np.empty(flags_local.size, np.bool_)
+    for p in range(flags_local.size):
+        out[perm[p]] = flags_local[p]
+    return out
