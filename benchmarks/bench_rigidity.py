@@ -1,22 +1,36 @@
 """Benchmark of the rigidity core: pebble game + clusters + stressed regions, and analyze_frame.
 
-Bond-diluted periodic triangular lattices of N disks, contacts in random order, in three
-regimes per game: below rigidity percolation (no spanning cluster), just above it and deep in
-the rigid phase. Two games:
+Two families of networks of N disks, each in three regimes per game (below rigidity
+percolation, just above it, deep in the rigid phase):
 
-- frictional (3, 2), mu = 1, 10 % of the contacts mobilized (single edges), the rest sticking
-  (double edges, inserted back to back as analyze_frame does);
-- frictionless (2, 2), mu = 0, single edges.
+- ``lattice``: bond-diluted periodic triangular lattices, vertices numbered row by row
+  (spatially ordered ids), contacts in random order;
+- ``overlap``: overlap networks of the SI's 50:50 bidisperse disks at uniformly random
+  positions (``jamflow.synthetic.overlap_network``): vertex ids random in space, as LAMMPS
+  atom ids are, and contacts in random order. The mean overlap number sets the regime.
 
-For each N it prints the CPU and wall seconds of ``pebble_game`` alone (on the graph
-analyze_frame builds, rattlers included) and of the whole ``analyze_frame`` (rattlers,
-mobilization, pebble game, clusters, winding numbers, P_inf), best of ``--repeat``; then the
-fitted growth exponent d log t / d log N (CPU time) per game and regime, the same for the work
-(vertices visited by all pebble searches, ``PebbleGameResult.search_visits``; printed per
-vertex as ``visits/N``) and the peak memory.
+Two games: frictional (3, 2) with 10 % of the contacts mobilized (single edges), the rest
+sticking (double edges, inserted back to back as analyze_frame does); frictionless (2, 2),
+single edges.
 
-    python benchmarks/bench_rigidity.py            # N = 4096 ... 1048576
-    python benchmarks/bench_rigidity.py --quick    # N = 4096, 16384, one repeat
+Per N it prints the CPU seconds (best of ``--repeat``; five times as many repeats for
+N <= 65536, where a call takes milliseconds) of
+
+- ``game``: ``pebble_game`` with the vertex positions, as ``analyze_frame`` calls it (counts,
+  ``stressed``, rigid clusters), on the graph analyze_frame builds, rattlers included;
+- ``ids``: the same without positions (the vertex numbers are taken as the spatial order);
+- ``indep``: the first access of ``independent`` (the greedy basis in the caller's order,
+  computed on demand by replaying the stressed edges; analyze_frame never asks for it);
+- ``frame``: the whole ``analyze_frame`` (rattlers, mobilization, game, clusters, winding
+  numbers, P_inf);
+
+then the fitted growth exponents d log t / d log N over all sizes, the same for the work
+(vertices visited by all pebble searches, ``PebbleGameResult.search_visits``; printed per vertex
+as ``visits/N``) and the peak memory.
+
+    python benchmarks/bench_rigidity.py                    # N = 4096 ... 1048576
+    python benchmarks/bench_rigidity.py --quick            # N = 4096, 16384, one repeat
+    python benchmarks/bench_rigidity.py --family overlap   # one family only
 """
 
 from __future__ import annotations
@@ -30,22 +44,32 @@ import numpy as np
 
 from jamflow.analysis import AnalysisParams, analyze_frame
 from jamflow.rigidity import pebble_game
-from jamflow.synthetic import lattice_network
+from jamflow.synthetic import lattice_network, overlap_network
 
-# bond-keeping fractions. (3, 2) with 10 % mobilized percolates near keep ~ 0.55: 0.60 gives
-# Z ~ 3.6 (the range of shear-jammed packings), 0.80 gives Z ~ 4.8. (2, 2) percolates at
-# Z ~ 3.96 (keep ~ 0.66).
+# Regime parameters: the bond-keeping fraction of the lattice, the mean overlap number of the
+# overlap network. Lattice: (3, 2) with 10 % mobilized percolates near keep ~ 0.55 (0.60 gives
+# Z ~ 3.6, the range of shear-jammed packings; 0.80 gives Z ~ 4.8); (2, 2) at keep ~ 0.66.
+# Overlap networks of random disks are heterogeneous and percolate later: (3, 2) near Z ~ 5,
+# (2, 2) near Z ~ 6.
 REGIMES = {
-    "(3,2)": {"below": 0.45, "above": 0.60, "deep": 0.80},
-    "(2,2)": {"below": 0.60, "above": 0.70, "deep": 0.90},
+    ("lattice", "(3,2)"): {"below": 0.45, "above": 0.60, "deep": 0.80},
+    ("lattice", "(2,2)"): {"below": 0.60, "above": 0.70, "deep": 0.90},
+    ("overlap", "(3,2)"): {"below": 4.0, "above": 5.5, "deep": 7.0},
+    ("overlap", "(2,2)"): {"below": 5.0, "above": 6.5, "deep": 8.0},
 }
 SIZES = [4096, 16384, 65536, 262144, 1048576]
+MOBILIZED_FRACTION = 0.1
 
 
-def frictional_lattice(side, keep, rng, mobilized_fraction=0.1):
-    """Diluted lattice where a random ``mobilized_fraction`` of contacts has |f_t| = mu f_n."""
-    net = lattice_network(side, side, keep=keep, rng=rng, tangential_ratio=1.0)
-    mobilized = rng.random(net.n_contacts) < mobilized_fraction
+def make_network(family, n_target, parameter, rng):
+    """A network with |f_t| = mu f_n on a random 10 % of its contacts (mobilized for mu = 1)."""
+    if family == "lattice":
+        side = int(round(np.sqrt(n_target)))
+        side += side % 2
+        net = lattice_network(side, side, keep=parameter, rng=rng, tangential_ratio=1.0)
+    else:
+        net = overlap_network(n_target, parameter, tangential_ratio=1.0, rng=rng)
+    mobilized = rng.random(net.n_contacts) < MOBILIZED_FRACTION
     return dataclasses.replace(net, ft=np.where(mobilized[:, None], net.ft, 0.0)), mobilized
 
 
@@ -56,18 +80,25 @@ def game_edges(net, mobilized, frictional):
     return np.repeat(pairs, np.where(mobilized, 1, 2), axis=0)
 
 
-def best_of(fn, repeat, *args):
-    cpu, wall = [], []
+def cpu_best_of(repeat, fn, *args, **kwargs):
+    """Smallest CPU time of ``repeat`` calls, and the last result."""
+    best, out = float("inf"), None
     for _ in range(repeat):
-        t0, w0 = time.process_time(), time.perf_counter()
-        out = fn(*args)
-        cpu.append(time.process_time() - t0)
-        wall.append(time.perf_counter() - w0)
-    return min(cpu), min(wall), out
+        t0 = time.process_time()
+        out = fn(*args, **kwargs)
+        best = min(best, time.process_time() - t0)
+    return best, out
 
 
-def exponent(rows):
-    n, t = np.array(rows, dtype=float).T
+def first_access_of_independent(n, edges, k, l, positions):
+    """CPU time of the first ``.independent`` of a fresh result (the caller-order replay)."""
+    res = pebble_game(n, edges, k, l, positions=positions)
+    t0 = time.process_time()
+    res.independent  # noqa: B018 (the access is what is timed)
+    return time.process_time() - t0
+
+
+def exponent(n, t):
     return np.polyfit(np.log(n), np.log(t), 1)[0] if len(n) > 1 else float("nan")
 
 
@@ -75,50 +106,59 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=SIZES)
     ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--family", choices=["lattice", "overlap"], nargs="+",
+                    default=["lattice", "overlap"])
     ap.add_argument("--quick", action="store_true", help="N = 4096, 16384 and one repeat")
     args = ap.parse_args(argv)
     if args.quick:
         args.sizes, args.repeat = [4096, 16384], 1
 
     # warm up the numba kernels so compilation is not timed
-    net, mob = frictional_lattice(8, 0.8, np.random.default_rng(0))
+    net, mob = make_network("lattice", 64, 0.8, np.random.default_rng(0))
     for frictional, (k, l), mu in [(True, (3, 2), 1.0), (False, (2, 2), 0.0)]:
-        pebble_game(net.n_particles, game_edges(net, mob, frictional), k, l)
+        edges = game_edges(net, mob, frictional)
+        first_access_of_independent(net.n_particles, edges, k, l, net.positions)
+        pebble_game(net.n_particles, edges, k, l)
         analyze_frame(net, AnalysisParams(mu=mu))
 
-    print(f"{'game':>5} {'N':>8} {'regime':>6} {'edges':>8} {'spans':>5} {'largest':>7} "
-          f"{'visits/N':>8} {'game_cpu_s':>10} {'game_wall_s':>11} {'frame_cpu_s':>11} "
-          f"{'frame_wall_s':>12}")
+    print(f"{'family':>7} {'game':>5} {'regime':>6} {'N':>8} {'edges':>8} {'spans':>5} "
+          f"{'largest':>7} {'visits/N':>8} {'game_s':>8} {'ids_s':>8} {'indep_s':>8} "
+          f"{'frame_s':>8}")
     fits = {}
-    for game, regimes in REGIMES.items():
+    for (family, game), regimes in REGIMES.items():
+        if family not in args.family:
+            continue
         frictional = game == "(3,2)"
         k, l = (3, 2) if frictional else (2, 2)
         params = AnalysisParams(mu=1.0 if frictional else 0.0)
-        for regime, keep in regimes.items():
-            t_game, t_frame, work = [], [], []
+        for regime, parameter in regimes.items():
+            rows = []
             for n_target in args.sizes:
-                side = int(round(np.sqrt(n_target)))
-                side += side % 2
-                rng = np.random.default_rng(n_target)
-                net, mob = frictional_lattice(side, keep, rng)
+                net, mob = make_network(family, n_target, parameter,
+                                        np.random.default_rng(n_target))
+                n = net.n_particles
                 edges = game_edges(net, mob, frictional)
-                gc, gw, res = best_of(pebble_game, args.repeat, net.n_particles, edges, k, l)
-                fc, fw, fr = best_of(analyze_frame, args.repeat, net, params)
+                repeat = args.repeat * (5 if n <= 65536 else 1)
+                xy = net.positions
+                t_game, res = cpu_best_of(repeat, pebble_game, n, edges, k, l, positions=xy)
+                t_ids, _ = cpu_best_of(repeat, pebble_game, n, edges, k, l)
+                t_indep = min(first_access_of_independent(n, edges, k, l, xy)
+                              for _ in range(repeat))
+                t_frame, fr = cpu_best_of(repeat, analyze_frame, net, params)
                 largest = int(res.cluster_sizes.max()) if res.n_clusters else 0
-                t_game.append((net.n_particles, gc))
-                t_frame.append((net.n_particles, fc))
-                work.append((net.n_particles, res.search_visits))
-                print(f"{game:>5} {net.n_particles:>8} {regime:>6} {len(edges):>8} "
-                      f"{'yes' if fr.row['percolating'] else 'no':>5} "
-                      f"{largest / net.n_particles:>7.3f} "
-                      f"{res.search_visits / net.n_particles:>8.2f} {gc:>10.4f} {gw:>11.4f} "
-                      f"{fc:>11.4f} {fw:>12.4f}", flush=True)
+                rows.append((n, t_game, t_ids, t_indep, t_frame, res.search_visits))
+                print(f"{family:>7} {game:>5} {regime:>6} {n:>8} {len(edges):>8} "
+                      f"{'yes' if fr.row['percolating'] else 'no':>5} {largest / n:>7.3f} "
+                      f"{res.search_visits / n:>8.2f} {t_game:>8.4f} {t_ids:>8.4f} "
+                      f"{t_indep:>8.4f} {t_frame:>8.4f}", flush=True)
                 del net, edges, res, fr
-            fits[game, regime] = (exponent(t_game), exponent(t_frame), exponent(work))
-    print(f"\ngrowth exponents, N = {min(args.sizes)} ... {max(args.sizes)}:")
-    for (game, regime), (eg, ef, ew) in fits.items():
-        print(f"  {game} {regime:>6}: CPU time of the pebble game N^{eg:.2f}, of analyze_frame "
-              f"N^{ef:.2f}; search work N^{ew:.2f}")
+            a = np.array(rows, dtype=float)
+            fits[family, game, regime] = [exponent(a[:, 0], a[:, c]) for c in range(1, 6)]
+    print(f"\ngrowth exponents over N = {min(args.sizes)} ... {max(args.sizes)} "
+          f"(CPU time of game / ids / indep / frame; search work):")
+    for (family, game, regime), (eg, ei, eind, ef, ew) in fits.items():
+        print(f"  {family:>7} {game} {regime:>6}: N^{eg:.2f} / N^{ei:.2f} / N^{eind:.2f} / "
+              f"N^{ef:.2f}; work N^{ew:.2f}")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak resident memory of this process: {peak:.0f} MB")
 

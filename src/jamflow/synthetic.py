@@ -94,3 +94,38 @@ def _neighbour_bonds(nx: int, ny: int, tilt_sites: int = 0):
         up_row * nx + (i + side - wrap) % nx,
     ])
     return ci, cj
+
+
+def overlap_network(
+    n: int, z: float, tangential_ratio: float = 0.0, rng=None, bidisperse: bool = True
+) -> ContactNetwork:
+    """Overlap network of ``n`` disks at uniformly random positions in a square periodic box.
+
+    The SI's 50:50 mixture (diameters 1 and 1.4) when ``bidisperse``, else diameter 1; the box
+    side is set so that the mean number of overlaps per disk is about ``z``: for a Poisson
+    gas the pair (a, b) overlaps with probability ``pi (r_a + r_b)^2 / L^2``. Disk numbers are
+    random in space (as LAMMPS atom ids are) and contacts come in random order. Normal forces
+    are the overlaps (k_n = 1); tangential forces are ``tangential_ratio * fn``.
+    """
+    from scipy.spatial import cKDTree  # scipy is a dependency (pseudo-frictional LP)
+
+    rng = np.random.default_rng(rng)
+    diam = np.where(np.arange(n) % 2, 1.4, 1.0) if bidisperse else np.ones(n)
+    diam = rng.permutation(diam)
+    radius = diam / 2
+    mean_pair_area = np.pi * np.mean(np.add.outer(radius[:256], radius[:256]) ** 2)
+    side = float(np.sqrt(n * mean_pair_area / z))
+    pos = rng.random((n, 2)) * side
+    tree = cKDTree(pos, boxsize=side)
+    pairs = tree.query_pairs(2 * radius.max(), output_type="ndarray")
+    delta = pos[pairs[:, 1]] - pos[pairs[:, 0]]
+    delta -= side * np.round(delta / side)
+    dist = np.linalg.norm(delta, axis=1)
+    overlap = radius[pairs[:, 0]] + radius[pairs[:, 1]] - dist
+    pairs, overlap = pairs[overlap > 0], overlap[overlap > 0]
+    perm = rng.permutation(len(pairs))
+    pairs, overlap = pairs[perm], overlap[perm]
+    return ContactNetwork.from_arrays(
+        pos, radius, Box(side, side, 0.0), pairs[:, 0], pairs[:, 1], fn=overlap,
+        ft=tangential_ratio * overlap, masses=np.pi * radius**2, velocities=np.zeros_like(pos),
+    )
