@@ -15,17 +15,17 @@ from jamflow.rigidity import _locality, pebble_game
 from test_rigidity_contracted import assert_same_result, diluted_triangular, near_rigid_multigraph
 
 
-@pytest.mark.parametrize("block_shift", [0, 2, _locality.BLOCK_SHIFT])
+@pytest.mark.parametrize("radix_bits", [1, 3, _locality.RADIX_BITS])
 @pytest.mark.parametrize("k,l", [(2, 2), (3, 2), (3, 3), (2, 1)])
-def test_any_work_order_gives_the_plain_result(monkeypatch, block_shift, k, l):
-    monkeypatch.setattr(_locality, "BLOCK_SHIFT", block_shift)
-    rng = np.random.default_rng(500 + 10 * k + l + block_shift)
+def test_any_work_order_gives_the_plain_result(monkeypatch, radix_bits, k, l):
+    monkeypatch.setattr(_locality, "RADIX_BITS", radix_bits)  # 1 bit: many sort passes
+    rng = np.random.default_rng(500 + 10 * k + l + radix_bits)
     for _ in range(60):
         n = int(rng.integers(3, 90))
         edges = near_rigid_multigraph(rng, n, k, l)
         ref = pebble_game(n, edges, k, l, algorithm="plain")
         assert_same_result(pebble_game(n, edges, k, l), ref)
-        # random positions: a random local numbering, so the blocks mix the caller's order
+        # random positions: a random local numbering, so the local order mixes the caller's
         assert_same_result(pebble_game(n, edges, k, l, positions=rng.random((n, 2))), ref)
 
 
@@ -86,3 +86,31 @@ def test_bad_positions_are_named():
         pebble_game(3, edges, 2, 2, positions=np.zeros((2, 2)))
     with pytest.raises(ValueError, match=r"positions\[1\] = \[nan, 0.0\] is not finite"):
         pebble_game(2, edges, 2, 2, positions=np.array([[0.0, 0.0], [np.nan, 0.0]]))
+
+
+def test_overlap_network_has_exactly_the_overlapping_pairs():
+    from jamflow.synthetic import overlap_network
+
+    net = overlap_network(300, 5.0, rng=4)
+    pos, rad = net.positions, net.radii
+    side = net.box.Lx
+    # brute force over all pairs, minimum image in the square periodic box
+    ii, jj = np.triu_indices(300, 1)
+    d = pos[jj] - pos[ii]
+    d -= side * np.round(d / side)
+    touching = np.linalg.norm(d, axis=1) < rad[ii] + rad[jj]
+    want = set(zip(ii[touching].tolist(), jj[touching].tolist(), strict=True))
+    got = {(min(a, b), max(a, b)) for a, b in zip(net.i.tolist(), net.j.tolist(), strict=True)}
+    assert got == want
+    assert np.all(net.fn > 0)
+    # the SI's 50:50 mixture of diameters 1 and 1.4
+    assert sorted(set(np.round(2 * rad, 12).tolist())) == [1.0, 1.4]
+    assert (np.isclose(2 * rad, 1.4)).sum() == 150
+
+
+def test_overlap_network_mean_contact_number_follows_the_target():
+    from jamflow.synthetic import overlap_network
+
+    for z in (3.0, 6.0):
+        net = overlap_network(4096, z, rng=5)
+        assert abs(2 * net.n_contacts / net.n_particles - z) < 0.15

@@ -113,7 +113,8 @@ def overlap_network(
     diam = np.where(np.arange(n) % 2, 1.4, 1.0) if bidisperse else np.ones(n)
     diam = rng.permutation(diam)
     radius = diam / 2
-    mean_pair_area = np.pi * np.mean(np.add.outer(radius[:256], radius[:256]) ** 2)
+    # <(r_a + r_b)^2> over independent a, b
+    mean_pair_area = np.pi * (2 * np.mean(radius**2) + 2 * np.mean(radius) ** 2)
     side = float(np.sqrt(n * mean_pair_area / z))
     pos = rng.random((n, 2)) * side
     tree = cKDTree(pos, boxsize=side)

@@ -264,14 +264,14 @@ def pebble_game(
     independent = None
     if contract_ok and algorithm != "plain":
         width = _contracted.state_width(k)
-        perm, lu, lv = _locality.edges_in_blocks(n, eu, ev, rank, _locality.BLOCK_SHIFT)
-        active_l, stressed_l, label_l, n_clusters, visits, region = (
-            _contracted.play_contracted(n, lu, lv, k, l, width)
+        lu, lv = _locality.edges_in_local_order(n, eu, ev, rank, _locality.RADIX_BITS)
+        active_l, _, label_l, n_clusters, visits, region = _contracted.play_contracted(
+            n, lu, lv, k, l, width
         )
         n_independent = int(active_l.sum())
-        stressed = _locality.scatter_flags(stressed_l, perm)
+        del lu, lv, active_l
+        stressed = _locality.stressed_in_caller_order(eu, ev, rank, region)
         label = _readonly(_locality.caller_labels(label_l, rank, n_clusters))
-        del perm, lu, lv, active_l, stressed_l, label_l
 
         def replay():
             ids, cu, cv, n_s = _locality.caller_order_replay(n, eu, ev, stressed, region, rank)

@@ -7,9 +7,10 @@ memory latency: each edge touches the state rows of its two ends, and a search t
 of the vertices it visits. With edges in random order and vertex numbers that are random in
 space (LAMMPS atom ids, for example) every one of those is a cache miss once the state (64
 bytes a vertex) outgrows the L2 cache: about 450 ns an edge at N = 10^6 against 130 ns at
-N = 4096. Played vertex block by vertex block, with vertices numbered along a space-filling
-path, the working set is a front of a few thousand vertices, which stays in cache, and the game
-itself does less work (a region grows from one side instead of from everywhere at once).
+N = 4096. Played in the order of their ends, with vertices numbered along a path through
+space, the working set is a front of a few thousand vertices, which stays in cache, and the game
+itself does less work (a region grows from one side instead of from everywhere at once). So
+the edges are played sorted by their lower end, in local numbers.
 
 What depends on the order
 -------------------------
@@ -28,11 +29,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-# Edges are played in blocks of 2**BLOCK_SHIFT consecutive (local) vertex numbers, in the
-# caller's order inside a block. Measured on diluted lattices (benchmarks/bench_rigidity.py):
-# exact sorting by the lower end costs 2-5x more than the block sort at N = 10^6 (a scatter to
-# N places), while blocks of 64 vertices (4 kB of state) leave the game's time unchanged.
-BLOCK_SHIFT = 6
+# the edge sort's first pass scatters into at most 2**RADIX_BITS buckets (edges_in_local_order)
+RADIX_BITS = 10
 
 
 @njit(cache=True)
@@ -111,36 +109,84 @@ def spatial_order(points, n_cells_hint):
 
 
 @njit(cache=True)
-def edges_in_blocks(n, eu, ev, rank, shift):
-    """Edges renumbered by ``rank`` and sorted (stably) by the block of their lower end.
+def edges_in_local_order(n, eu, ev, rank, radix_bits):
+    """Edges renumbered by ``rank`` and sorted (stably) by their lower end.
 
     ``rank`` is an (n,) int32 permutation (vertex -> local number) or an empty array for the
-    identity. Returns ``(perm (E,) int64, lu (E,) int32, lv (E,) int32)``: local edge p is the
-    caller's edge ``perm[p]``, with ends ``lu[p], lv[p]`` in local numbers.
+    identity. Returns ``(lu (E,) int32, lv (E,) int32)``, the ends in local numbers; edges with
+    the same lower end keep the caller's order (so the copies of a double edge stay back to
+    back). Nothing maps local edges back: the game's per-edge outputs in the caller's order
+    follow from its per-vertex ones (``stressed_in_caller_order``).
+
+    One scatter into at most ``2**radix_bits`` buckets (:data:`RADIX_BITS`) by the high bits
+    of the lower end, then a counting sort on the low bits inside each bucket, which is small
+    enough to stay in cache. A single counting sort on the whole key scatters to N places at
+    random and, at N = 10^6, costs half as much as the game itself.
     """
     m = eu.size
     relabel = rank.size > 0
-    nb = (n >> shift) + 1
-    start = np.zeros(nb + 1, np.int64)
+    bits = 1
+    while (1 << bits) < n:
+        bits += 1
+    hi_shift = max(bits - radix_bits, 0)
+    n_buckets = ((max(n, 1) - 1) >> hi_shift) + 1
+    low_mask = (1 << hi_shift) - 1
+    tu = np.empty(m, np.int32)
+    tv = np.empty(m, np.int32)
+    bucket_start = np.zeros(n_buckets + 1, np.int64)
     for e in range(m):
         a = rank[eu[e]] if relabel else eu[e]
         b = rank[ev[e]] if relabel else ev[e]
-        start[(min(a, b) >> shift) + 1] += 1
-    for q in range(nb):
-        start[q + 1] += start[q]
-    perm = np.empty(m, np.int64)
+        tu[e] = a
+        tv[e] = b
+        bucket_start[(min(a, b) >> hi_shift) + 1] += 1
+    for q in range(n_buckets):
+        bucket_start[q + 1] += bucket_start[q]
+    fill = bucket_start[:-1].copy()
     lu = np.empty(m, np.int32)
     lv = np.empty(m, np.int32)
     for e in range(m):
+        q = min(tu[e], tv[e]) >> hi_shift
+        p = fill[q]
+        fill[q] = p + 1
+        lu[p] = tu[e]
+        lv[p] = tv[e]
+    if hi_shift == 0:
+        return lu, lv
+    count = np.zeros(low_mask + 2, np.int64)
+    for q in range(n_buckets):
+        s = bucket_start[q]
+        t = bucket_start[q + 1]
+        if t - s < 2:
+            continue
+        count[:] = 0
+        for p in range(s, t):
+            count[(min(lu[p], lv[p]) & low_mask) + 1] += 1
+        for d in range(low_mask + 1):
+            count[d + 1] += count[d]
+        for p in range(s, t):
+            d = min(lu[p], lv[p]) & low_mask
+            r = s + count[d]
+            count[d] += 1
+            tu[r] = lu[p]
+            tv[r] = lv[p]
+        for p in range(s, t):
+            lu[p] = tu[p]
+            lv[p] = tv[p]
+    return lu, lv
+
+
+@njit(cache=True)
+def stressed_in_caller_order(eu, ev, rank, region):
+    """(E,) bool: both ends of the caller's edge in one stressed region (``region`` per local
+    vertex, its union-find root; see ``_contracted.play_contracted``)."""
+    relabel = rank.size > 0
+    out = np.empty(eu.size, np.bool_)
+    for e in range(eu.size):
         a = rank[eu[e]] if relabel else eu[e]
         b = rank[ev[e]] if relabel else ev[e]
-        q = min(a, b) >> shift
-        p = start[q]
-        start[q] = p + 1
-        perm[p] = e
-        lu[p] = a
-        lv[p] = b
-    return perm, lu, lv
+        out[e] = region[a] == region[b]
+    return out
 
 
 @njit(cache=True)
@@ -148,7 +194,7 @@ def caller_order_replay(n, eu, ev, stressed, region, rank):
     """The stressed edges, grouped by region and in the caller's order inside each region.
 
     ``region`` (n,) int32 is the region (union-find root, in local numbers) of each *local*
-    vertex; ``rank`` as in :func:`edges_in_blocks`. The vertices of the regions of two or more
+    vertex; ``rank`` as in :func:`edges_in_local_order`. The vertices of the regions of two or more
     vertices are numbered consecutively region by region, in local order inside a region (its
     spatial locality is kept). Returns ``(edge_ids (S,) int64, cu (S,) int32, cv (S,) int32,
     n_vertices)``: the replay game on ``n_vertices`` vertices with edges ``cu, cv`` decides the
@@ -198,7 +244,7 @@ def caller_labels(label_local, rank, n_clusters):
     """Cluster labels (n,) int64 of the caller's vertices, numbered by their smallest vertex.
 
     ``label_local`` (n,) holds the labels of the local vertices (-1: no cluster); ``rank`` as in
-    :func:`edges_in_blocks`.
+    :func:`edges_in_local_order`.
     """
     n = label_local.size
     relabel = rank.size > 0
@@ -214,12 +260,3 @@ def caller_labels(label_local, rank, n_clusters):
             next_label += 1
         label[v] = renum[c]
     return label
-
-
-@njit(cache=True)
-def scatter_flags(flags_local, perm):
-    """(E,) bool in the caller's edge order from the local order (local edge p is ``perm[p]``)."""
-    out = np.empty(flags_local.size, np.bool_)
-    for p in range(flags_local.size):
-        out[perm[p]] = flags_local[p]
-    return out
