@@ -105,7 +105,7 @@ def exponent(n, t):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=SIZES)
-    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--family", choices=["lattice", "overlap"], nargs="+",
                     default=["lattice", "overlap"])
     ap.add_argument("--quick", action="store_true", help="N = 4096, 16384 and one repeat")
