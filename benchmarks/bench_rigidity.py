@@ -13,8 +13,8 @@ Two games: frictional (3, 2) with 10 % of the contacts mobilized (single edges),
 sticking (double edges, inserted back to back as analyze_frame does); frictionless (2, 2),
 single edges.
 
-Per N it prints the CPU seconds (best of ``--repeat``; five times as many repeats for
-N <= 65536, where a call takes milliseconds) of
+Per N it prints the CPU seconds (best of ``--repeat`` rounds over all sizes, five calls a round
+for N <= 65536, where a call takes milliseconds) of
 
 - ``game``: ``pebble_game`` with the vertex positions, as ``analyze_frame`` calls it (counts,
   ``stressed``, rigid clusters), on the graph analyze_frame builds, rattlers included;
@@ -132,26 +132,39 @@ def main(argv=None):
         k, l = (3, 2) if frictional else (2, 2)
         params = AnalysisParams(mu=1.0 if frictional else 0.0)
         for regime, parameter in regimes.items():
-            rows = []
+            cases = []
             for n_target in args.sizes:
                 net, mob = make_network(family, n_target, parameter,
                                         np.random.default_rng(n_target))
+                cases.append((net, game_edges(net, mob, frictional)))
+            # Rounds over all sizes, best time per size: this machine's speed drifts by tens
+            # of percent over minutes, and interleaving spreads the drift over every size
+            # instead of biasing the fitted exponent.
+            best = np.full((len(cases), 4), np.inf)
+            for _ in range(args.repeat):
+                for c, (net, edges) in enumerate(cases):
+                    n = net.n_particles
+                    inner = 5 if n <= 65536 else 1  # milliseconds: more samples
+                    xy = net.positions
+                    t_game, res = cpu_best_of(inner, pebble_game, n, edges, k, l, positions=xy)
+                    t_ids, _ = cpu_best_of(inner, pebble_game, n, edges, k, l)
+                    t_indep = min(first_access_of_independent(n, edges, k, l, xy)
+                                  for _ in range(inner))
+                    t_frame, fr = cpu_best_of(inner, analyze_frame, net, params)
+                    best[c] = np.minimum(best[c], [t_game, t_ids, t_indep, t_frame])
+            rows = []
+            for c, (net, edges) in enumerate(cases):
                 n = net.n_particles
-                edges = game_edges(net, mob, frictional)
-                repeat = args.repeat * (5 if n <= 65536 else 1)
-                xy = net.positions
-                t_game, res = cpu_best_of(repeat, pebble_game, n, edges, k, l, positions=xy)
-                t_ids, _ = cpu_best_of(repeat, pebble_game, n, edges, k, l)
-                t_indep = min(first_access_of_independent(n, edges, k, l, xy)
-                              for _ in range(repeat))
-                t_frame, fr = cpu_best_of(repeat, analyze_frame, net, params)
+                res = pebble_game(n, edges, k, l, positions=net.positions)
+                spans = analyze_frame(net, params).row["percolating"]
                 largest = int(res.cluster_sizes.max()) if res.n_clusters else 0
+                t_game, t_ids, t_indep, t_frame = best[c]
                 rows.append((n, t_game, t_ids, t_indep, t_frame, res.search_visits))
                 print(f"{family:>7} {game:>5} {regime:>6} {n:>8} {len(edges):>8} "
-                      f"{'yes' if fr.row['percolating'] else 'no':>5} {largest / n:>7.3f} "
+                      f"{'yes' if spans else 'no':>5} {largest / n:>7.3f} "
                       f"{res.search_visits / n:>8.2f} {t_game:>8.4f} {t_ids:>8.4f} "
                       f"{t_indep:>8.4f} {t_frame:>8.4f}", flush=True)
-                del net, edges, res, fr
+            del cases
             a = np.array(rows, dtype=float)
             fits[family, game, regime] = [exponent(a[:, 0], a[:, c]) for c in range(1, 6)]
     print(f"\ngrowth exponents over N = {min(args.sizes)} ... {max(args.sizes)} "

@@ -8,8 +8,10 @@ sticking contact is a double edge, a sliding one a single edge); ``(3, 3)`` is H
 (2016); ``(2, 3)`` is the bar-joint framework in the open plane.
 
 For ``1 <= l <= k`` the game runs on the graph whose stressed regions are contracted to single
-vertices (:mod:`jamflow.rigidity._contracted`: near-linear work); the other ``(k, l)`` use the
-plain game (:mod:`jamflow.rigidity._pebble_core`). Both give identical results.
+vertices (:mod:`jamflow.rigidity._contracted`: near-linear work), with its edges played in a
+spatial order (:mod:`jamflow.rigidity._locality`: near-linear time); ``independent`` in the
+caller's order is then recomputed on demand. The other ``(k, l)`` use the plain game
+(:mod:`jamflow.rigidity._pebble_core`). Both give identical results.
 
 >>> import numpy as np
 >>> from jamflow.rigidity import pebble_game
@@ -97,8 +99,11 @@ class PebbleGameResult:
     _replay_independent: Callable[[], np.ndarray] | None
     _vertex_cluster: np.ndarray | None
     _n_clusters: int
-    _eu: np.ndarray
-    _ev: np.ndarray
+    # the edges' ends (E,) in the game's local numbers and the cluster label (n,) of each local
+    # vertex, for edge_cluster
+    _end_u: np.ndarray
+    _end_v: np.ndarray
+    _label_of_end: np.ndarray | None
     search_visits: int = -1
 
     @property
@@ -149,11 +154,11 @@ class PebbleGameResult:
     @property
     def edge_cluster(self) -> np.ndarray:
         self._need_clusters()
-        lab = self._vertex_cluster
+        lab = self._label_of_end
         if self.n_edges == 0:
             return _readonly(np.zeros(0, np.int64))
-        la = lab[self._eu]
-        lb = lab[self._ev]
+        la = lab[self._end_u]
+        lb = lab[self._end_v]
         return _readonly(np.where(la == lb, la, -1))
 
     @property
@@ -251,45 +256,49 @@ def pebble_game(
         raise ValueError("the pebble game indexes vertices and edges with int32")
     if not np.issubdtype(edges.dtype, np.integer) or edges.dtype.itemsize > 8:
         edges = edges.astype(np.int64)
-    eu, ev, bad, why = _locality.split_edges(edges, n)
+    contracted = contract_ok and algorithm != "plain"
+    rank = _vertex_rank(positions, n)  # validated for both games, used by the contracted one
+    if not contracted:
+        rank = np.zeros(0, np.int32)
+    tu, tv, bad, why = _locality.local_edges(edges, n, rank)
     if bad >= 0 and why == 1:
         raise ValueError(
             f"edge {bad} = {edges[bad].tolist()} has a vertex index out of range 0..{n - 1}"
         )
     if bad >= 0:
         raise ValueError(f"edge {bad} = {edges[bad].tolist()} is a self-loop")
-    rank = _vertex_rank(positions, n)
-    m = eu.size
+    m = tu.size
     replay = None
     independent = None
-    if contract_ok and algorithm != "plain":
+    if contracted:
         width = _contracted.state_width(k)
-        lu, lv = _locality.edges_in_local_order(n, eu, ev, rank, _locality.RADIX_BITS)
+        lu, lv = _locality.edges_in_local_order(n, tu, tv, _locality.RADIX_BITS)
         active_l, _, label_l, n_clusters, visits, region = _contracted.play_contracted(
             n, lu, lv, k, l, width
         )
         n_independent = int(active_l.sum())
         del lu, lv, active_l
-        stressed = _locality.stressed_in_caller_order(eu, ev, rank, region)
-        label = _readonly(_locality.caller_labels(label_l, rank, n_clusters))
+        stressed = _locality.stressed_in_caller_order(tu, tv, region)
+        label, label_of_end = _locality.caller_labels(label_l, rank, n_clusters)
+        label = _readonly(label)
 
         def replay():
-            ids, cu, cv, n_s = _locality.caller_order_replay(n, eu, ev, stressed, region, rank)
+            ids, cu, cv, n_s = _locality.caller_order_replay(n, tu, tv, stressed, region)
             ind = np.ones(m, np.bool_)
             ind[ids] = _contracted.play_contracted(n_s, cu, cv, k, l, width, False)[0]
             return ind
     else:
         visits = -1  # the plain game does not count its search work
-        e64, v64 = eu.astype(np.int64), ev.astype(np.int64)
+        e64, v64 = tu.astype(np.int64), tv.astype(np.int64)
         independent, stressed, peb, tail, head, off, inc = _pebble_core.play(n, e64, v64, k, l)
         n_independent = int(independent.sum())
-        label = None
+        label = label_of_end = None
         n_clusters = 0
         if l <= k:
             label, n_clusters = _pebble_core.rigid_components(
                 n, e64, v64, k, l, independent, peb, tail, head, off, inc
             )
-            label = _readonly(_number_by_smallest_vertex(label, n_clusters))
+            label = label_of_end = _readonly(_number_by_smallest_vertex(label, n_clusters))
     return PebbleGameResult(
         k=k,
         l=l,
@@ -301,7 +310,8 @@ def pebble_game(
         _replay_independent=replay,
         _vertex_cluster=label,
         _n_clusters=int(n_clusters),
-        _eu=_readonly(eu),
-        _ev=_readonly(ev),
+        _end_u=_readonly(tu),
+        _end_v=_readonly(tv),
+        _label_of_end=label_of_end,
         search_visits=int(visits),
     )

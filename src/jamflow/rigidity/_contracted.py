@@ -34,9 +34,11 @@ enough to stay in cache for the random lookups of an edge's two ends. All other 
 state lives in one int32 row ``st[v]`` of 16 (for k <= 3) entries, one 64-byte cache line:
 free pebbles, region size, search scratch, and the out-edges (at most k; each holds one of its
 tail's pebbles) with their head vertices. A search step then touches one cache line per vertex
-and never the (E,) edge arrays; with edges arriving in random order, cache misses are what sets
-the cost at large N. Out-edge lists are kept for roots only; a root's weight is ``l`` if it is
-a region (size >= 2) and ``k`` otherwise, and ``peb + nout == weight`` holds for every root.
+and never the (E,) edge arrays. Cache misses are still what sets the cost at large N when edges
+arrive in random order, so ``pebble_game`` feeds this game its edges in a spatial order
+(:mod:`jamflow.rigidity._locality`). Out-edge lists are kept for roots only; a root's weight
+is ``l`` if it is a region (size >= 2) and ``k`` otherwise, and ``peb + nout == weight`` holds
+for every root.
 """
 
 from __future__ import annotations

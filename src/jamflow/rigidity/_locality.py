@@ -32,27 +32,34 @@ from numba import njit
 # the edge sort's first pass scatters into at most 2**RADIX_BITS buckets (edges_in_local_order)
 RADIX_BITS = 10
 
+# Local numbers
+# -------------
+# ``rank`` (n,) int32 maps a caller's vertex to its local number (an empty array: the identity).
+# Everything after ``local_edges`` works on local numbers only: ``tu, tv`` are the edges' ends
+# in local numbers, in the caller's edge order.
+
 
 @njit(cache=True)
-def split_edges(edges, n):
-    """Columns of an (E, 2) integer edge array as two (E,) int32 arrays, checked in one pass.
+def local_edges(edges, n, rank):
+    """The ends of an (E, 2) integer edge array in local numbers, checked in one pass.
 
-    Returns ``(eu, ev, bad, why)``: ``bad`` is the first offending edge (-1 if none) and
-    ``why`` 1 for an index outside 0..n-1, 2 for a self-loop.
+    Returns ``(tu (E,) int32, tv (E,) int32, bad, why)``: ``bad`` is the first offending edge
+    (-1 if none) and ``why`` 1 for an index outside 0..n-1, 2 for a self-loop.
     """
     m = edges.shape[0]
-    eu = np.empty(m, np.int32)
-    ev = np.empty(m, np.int32)
+    relabel = rank.size > 0
+    tu = np.empty(m, np.int32)
+    tv = np.empty(m, np.int32)
     for e in range(m):
         a = edges[e, 0]
         b = edges[e, 1]
         if a < 0 or a >= n or b < 0 or b >= n:
-            return eu, ev, e, 1
+            return tu, tv, e, 1
         if a == b:
-            return eu, ev, e, 2
-        eu[e] = a
-        ev[e] = b
-    return eu, ev, -1, 0
+            return tu, tv, e, 2
+        tu[e] = rank[a] if relabel else a
+        tv[e] = rank[b] if relabel else b
+    return tu, tv, -1, 0
 
 
 @njit(cache=True)
@@ -109,99 +116,82 @@ def spatial_order(points, n_cells_hint):
 
 
 @njit(cache=True)
-def edges_in_local_order(n, eu, ev, rank, radix_bits):
-    """Edges renumbered by ``rank`` and sorted (stably) by their lower end.
+def edges_in_local_order(n, tu, tv, radix_bits):
+    """The edges sorted (stably) by their lower local end: ``(lu (E,) int32, lv (E,) int32)``.
 
-    ``rank`` is an (n,) int32 permutation (vertex -> local number) or an empty array for the
-    identity. Returns ``(lu (E,) int32, lv (E,) int32)``, the ends in local numbers; edges with
-    the same lower end keep the caller's order (so the copies of a double edge stay back to
-    back). Nothing maps local edges back: the game's per-edge outputs in the caller's order
-    follow from its per-vertex ones (``stressed_in_caller_order``).
+    Edges with the same lower end keep the caller's order (so the copies of a double edge stay
+    back to back). Nothing maps sorted edges back: the game's per-edge outputs in the caller's
+    order follow from its per-vertex ones (:func:`stressed_in_caller_order`).
 
     One scatter into at most ``2**radix_bits`` buckets (:data:`RADIX_BITS`) by the high bits
     of the lower end, then a counting sort on the low bits inside each bucket, which is small
     enough to stay in cache. A single counting sort on the whole key scatters to N places at
     random and, at N = 10^6, costs half as much as the game itself.
     """
-    m = eu.size
-    relabel = rank.size > 0
+    m = tu.size
     bits = 1
     while (1 << bits) < n:
         bits += 1
     hi_shift = max(bits - radix_bits, 0)
     n_buckets = ((max(n, 1) - 1) >> hi_shift) + 1
     low_mask = (1 << hi_shift) - 1
-    tu = np.empty(m, np.int32)
-    tv = np.empty(m, np.int32)
     bucket_start = np.zeros(n_buckets + 1, np.int64)
     for e in range(m):
-        a = rank[eu[e]] if relabel else eu[e]
-        b = rank[ev[e]] if relabel else ev[e]
-        tu[e] = a
-        tv[e] = b
-        bucket_start[(min(a, b) >> hi_shift) + 1] += 1
+        bucket_start[(min(tu[e], tv[e]) >> hi_shift) + 1] += 1
     for q in range(n_buckets):
         bucket_start[q + 1] += bucket_start[q]
     fill = bucket_start[:-1].copy()
-    lu = np.empty(m, np.int32)
-    lv = np.empty(m, np.int32)
+    su = np.empty(m, np.int32)
+    sv = np.empty(m, np.int32)
     for e in range(m):
         q = min(tu[e], tv[e]) >> hi_shift
         p = fill[q]
         fill[q] = p + 1
-        lu[p] = tu[e]
-        lv[p] = tv[e]
+        su[p] = tu[e]
+        sv[p] = tv[e]
     if hi_shift == 0:
-        return lu, lv
+        return su, sv
+    lu = np.empty(m, np.int32)
+    lv = np.empty(m, np.int32)
     count = np.zeros(low_mask + 2, np.int64)
     for q in range(n_buckets):
         s = bucket_start[q]
         t = bucket_start[q + 1]
-        if t - s < 2:
-            continue
         count[:] = 0
         for p in range(s, t):
-            count[(min(lu[p], lv[p]) & low_mask) + 1] += 1
+            count[(min(su[p], sv[p]) & low_mask) + 1] += 1
         for d in range(low_mask + 1):
             count[d + 1] += count[d]
         for p in range(s, t):
-            d = min(lu[p], lv[p]) & low_mask
+            d = min(su[p], sv[p]) & low_mask
             r = s + count[d]
             count[d] += 1
-            tu[r] = lu[p]
-            tv[r] = lv[p]
-        for p in range(s, t):
-            lu[p] = tu[p]
-            lv[p] = tv[p]
+            lu[r] = su[p]
+            lv[r] = sv[p]
     return lu, lv
 
 
 @njit(cache=True)
-def stressed_in_caller_order(eu, ev, rank, region):
-    """(E,) bool: both ends of the caller's edge in one stressed region (``region`` per local
-    vertex, its union-find root; see ``_contracted.play_contracted``)."""
-    relabel = rank.size > 0
-    out = np.empty(eu.size, np.bool_)
-    for e in range(eu.size):
-        a = rank[eu[e]] if relabel else eu[e]
-        b = rank[ev[e]] if relabel else ev[e]
-        out[e] = region[a] == region[b]
+def stressed_in_caller_order(tu, tv, region):
+    """(E,) bool: both ends of the edge in one stressed region (``region`` per local vertex,
+    its union-find root; see ``_contracted.play_contracted``)."""
+    out = np.empty(tu.size, np.bool_)
+    for e in range(tu.size):
+        out[e] = region[tu[e]] == region[tv[e]]
     return out
 
 
 @njit(cache=True)
-def caller_order_replay(n, eu, ev, stressed, region, rank):
+def caller_order_replay(n, tu, tv, stressed, region):
     """The stressed edges, grouped by region and in the caller's order inside each region.
 
-    ``region`` (n,) int32 is the region (union-find root, in local numbers) of each *local*
-    vertex; ``rank`` as in :func:`edges_in_local_order`. The vertices of the regions of two or more
-    vertices are numbered consecutively region by region, in local order inside a region (its
-    spatial locality is kept). Returns ``(edge_ids (S,) int64, cu (S,) int32, cv (S,) int32,
-    n_vertices)``: the replay game on ``n_vertices`` vertices with edges ``cu, cv`` decides the
-    independence of the caller's edges ``edge_ids``.
+    ``region`` (n,) int32 is the region (union-find root) of each local vertex. The vertices of
+    the regions of two or more vertices are numbered consecutively region by region, in local
+    order inside a region (its spatial locality is kept). Returns ``(edge_ids (S,) int64,
+    cu (S,) int32, cv (S,) int32, n_vertices)``: the replay game on ``n_vertices`` vertices with
+    edges ``cu, cv`` decides the independence of the caller's edges ``edge_ids``.
     """
-    m = eu.size
-    relabel = rank.size > 0
+    m = tu.size
     size = np.zeros(n, np.int64)
     for x in range(n):
         size[region[x]] += 1
@@ -218,8 +208,7 @@ def caller_order_replay(n, eu, ev, stressed, region, rank):
     ecount = np.zeros(n + 1, np.int64)  # counting sort of the edges on their region's root
     for e in range(m):
         if stressed[e]:
-            a = rank[eu[e]] if relabel else eu[e]
-            ecount[region[a] + 1] += 1
+            ecount[region[tu[e]] + 1] += 1
     for r in range(n):
         ecount[r + 1] += ecount[r]
     n_stressed = ecount[n]
@@ -228,35 +217,37 @@ def caller_order_replay(n, eu, ev, stressed, region, rank):
     cv = np.empty(n_stressed, np.int32)
     for e in range(m):  # stable: the caller's order inside each region
         if stressed[e]:
-            a = rank[eu[e]] if relabel else eu[e]
-            b = rank[ev[e]] if relabel else ev[e]
-            r = region[a]
+            r = region[tu[e]]
             p = ecount[r]
             ecount[r] = p + 1
             edge_ids[p] = e
-            cu[p] = compact[a]
-            cv[p] = compact[b]
+            cu[p] = compact[tu[e]]
+            cv[p] = compact[tv[e]]
     return edge_ids, cu, cv, n_vertices
 
 
 @njit(cache=True)
 def caller_labels(label_local, rank, n_clusters):
-    """Cluster labels (n,) int64 of the caller's vertices, numbered by their smallest vertex.
+    """Cluster labels, numbered in order of each cluster's smallest caller vertex.
 
-    ``label_local`` (n,) holds the labels of the local vertices (-1: no cluster); ``rank`` as in
-    :func:`edges_in_local_order`.
+    ``label_local`` (n,) holds the labels of the local vertices (-1: no cluster). Returns
+    ``(label (n,) int64, by caller vertex; label_of_local (n,) int64, the same labels by local
+    vertex)``.
     """
     n = label_local.size
     relabel = rank.size > 0
     renum = np.full(max(n_clusters, 1), -1, np.int64)
     label = np.full(n, -1, np.int64)
+    label_of_local = np.full(n, -1, np.int64)
     next_label = 0
     for v in range(n):
-        c = label_local[rank[v]] if relabel else label_local[v]
+        x = rank[v] if relabel else v
+        c = label_local[x]
         if c < 0:
             continue
         if renum[c] < 0:
             renum[c] = next_label
             next_label += 1
         label[v] = renum[c]
-    return label
+        label_of_local[x] = renum[c]
+    return label, label_of_local
