@@ -90,6 +90,12 @@ def diluted_triangular(rng, side, keep):
     return edges[rng.permutation(len(edges))]
 
 
+def doubled_sticking(rng, pairs, mobilized=0.1):
+    """Frictional edges: a random ``mobilized`` fraction of contacts single, the rest double
+    (sticking), the two copies back to back as analyze_frame inserts them."""
+    return np.repeat(pairs, np.where(rng.random(len(pairs)) < mobilized, 1, 2), axis=0)
+
+
 @pytest.mark.parametrize("k,l,mobilized", [(3, 2, 0.1), (2, 2, None), (3, 3, 0.1)])
 @pytest.mark.parametrize("keep", [0.45, 0.6, 0.66, 0.72, 0.85])
 def test_large_diluted_lattices_against_plain_and_maxwell(k, l, mobilized, keep):
@@ -99,8 +105,8 @@ def test_large_diluted_lattices_against_plain_and_maxwell(k, l, mobilized, keep)
     pairs = diluted_triangular(rng, side, keep)
     if mobilized is None:
         edges = pairs
-    else:  # sticking contacts are double edges, inserted back to back as analyze_frame does
-        edges = np.repeat(pairs, np.where(rng.random(len(pairs)) < mobilized, 1, 2), axis=0)
+    else:
+        edges = doubled_sticking(rng, pairs, mobilized)
     res = pebble_game(n, edges, k, l, algorithm="contracted")
     assert_same_result(res, pebble_game(n, edges, k, l, algorithm="plain"))
     # Maxwell counting on every cluster: tight, k|C| - l independent edges inside
@@ -119,8 +125,7 @@ def test_vertex_relabelling_and_edge_shuffle():
     rng = np.random.default_rng(3)
     side = 40
     n = side * side
-    pairs = diluted_triangular(rng, side, 0.62)
-    edges = np.repeat(pairs, np.where(rng.random(len(pairs)) < 0.1, 1, 2), axis=0)
+    edges = doubled_sticking(rng, diluted_triangular(rng, side, 0.62))
     res = pebble_game(n, edges, 3, 2)
     perm = rng.permutation(n)
     rel = pebble_game(n, perm[edges], 3, 2)

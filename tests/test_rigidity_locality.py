@@ -12,7 +12,12 @@ import numpy as np
 import pytest
 
 from jamflow.rigidity import _locality, pebble_game
-from test_rigidity_contracted import assert_same_result, diluted_triangular, near_rigid_multigraph
+from test_rigidity_contracted import (
+    assert_same_result,
+    diluted_triangular,
+    doubled_sticking,
+    near_rigid_multigraph,
+)
 
 
 @pytest.mark.parametrize("radix_bits", [1, 3, _locality.RADIX_BITS])
@@ -34,8 +39,7 @@ def test_lattice_with_positions_and_scrambled_ids_matches_plain():
     rng = np.random.default_rng(11)
     side = 40
     n = side * side
-    pairs = diluted_triangular(rng, side, 0.62)
-    edges = np.repeat(pairs, np.where(rng.random(len(pairs)) < 0.1, 1, 2), axis=0)
+    edges = doubled_sticking(rng, diluted_triangular(rng, side, 0.62))
     ids = rng.permutation(n)
     grid = np.stack(np.meshgrid(np.arange(side), np.arange(side), indexing="xy"), -1)
     positions = np.empty((n, 2))

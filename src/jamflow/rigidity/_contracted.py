@@ -172,8 +172,9 @@ def play_contracted(n, eu, ev, k, l, width, want_clusters=True):
 
     ``eu, ev`` are (E,) int32; ``width`` is :func:`state_width`. Returns ``(independent (E,),
     stressed (E,), label (n,), n_clusters, search_visits, region (n,))``; ``label`` is the
-    rigid-cluster label of each vertex (-1 outside every tight set of >= 2 vertices), numbered
-    in order of each cluster's smallest vertex; ``search_visits`` counts the contracted
+    rigid-cluster label of each vertex (-1 outside every tight set of >= 2 vertices), 0 ..
+    n_clusters - 1 in no particular order (``_locality.caller_labels`` numbers them in order of
+    each cluster's smallest vertex); ``search_visits`` counts the contracted
     vertices visited by all searches (the work, as opposed to the time, which also pays for
     cache misses); ``region`` is each vertex's stressed region (its union-find root, int32; a
     vertex in no region is its own root). With ``want_clusters=False`` the decomposition is
@@ -247,18 +248,9 @@ def play_contracted(n, eu, ev, k, l, width, want_clusters=True):
         return active, stressed, label, 0, visits, uf
     n_root_clusters, comp_visits = _contracted_components(n, eu, ev, k, l, active, uf, st,
                                                           tail, head, epoch, queue)
-    # canonical numbering: clusters in order of their smallest vertex
-    renum = np.full(max(n_root_clusters, 1), -1, np.int64)
-    n_clusters = 0
     for v in range(n):
-        c = st[uf[v], LABEL]
-        if c < 0:
-            continue
-        if renum[c] < 0:
-            renum[c] = n_clusters
-            n_clusters += 1
-        label[v] = renum[c]
-    return active, stressed, label, n_clusters, visits + comp_visits, uf
+        label[v] = st[uf[v], LABEL]
+    return active, stressed, label, n_root_clusters, visits + comp_visits, uf
 
 
 @njit(cache=True, inline="always")
