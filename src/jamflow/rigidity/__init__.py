@@ -273,7 +273,7 @@ def pebble_game(
     if contracted:
         width = _contracted.state_width(k)
         lu, lv = _locality.edges_in_local_order(n, tu, tv, _locality.RADIX_BITS)
-        active_l, _, label_l, n_clusters, visits, region = _contracted.play_contracted(
+        active_l, label_l, n_clusters, visits, region = _contracted.play_contracted(
             n, lu, lv, k, l, width
         )
         n_independent = int(active_l.sum())

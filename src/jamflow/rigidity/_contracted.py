@@ -28,7 +28,7 @@ contracted graph, with weighted capacities.
 
 Memory layout
 -------------
-Edge endpoints stay original vertex indices in ``tail``/``head``; a contracted vertex is the
+Edge endpoints stay original vertex indices in ``eu``/``ev``; a contracted vertex is the
 union-find root of an original one. The union-find parents are an (n,) int32 array, small
 enough to stay in cache for the random lookups of an edge's two ends. All other per-vertex
 state lives in one int32 row ``st[v]`` of 16 (for k <= 3) entries, one 64-byte cache line:
@@ -78,11 +78,17 @@ def _next_epoch(st, epoch):
 
 
 @njit(cache=True)
-def _move_out_edge(st, k, f, old_tail, new_tail, new_head):
-    """Edge f now leaves root ``new_tail`` (towards vertex ``new_head``), not ``old_tail``."""
+def _reverse_out_edge(st, k, eu, ev, f, old_tail, new_tail):
+    """Edge f now leaves root ``new_tail``, which holds its old head, not ``old_tail``.
+
+    Its new head is its other end, ``eu[f] + ev[f] - old head``: no per-edge orientation array
+    is kept (the rows hold every out-edge's head).
+    """
     last = st[old_tail, NOUT] - 1
+    new_head = 0
     for j in range(last + 1):
         if st[old_tail, OUT0 + j] == f:
+            new_head = np.int64(eu[f]) + np.int64(ev[f]) - st[old_tail, OUT0 + k + j]
             st[old_tail, OUT0 + j] = st[old_tail, OUT0 + last]
             st[old_tail, OUT0 + k + j] = st[old_tail, OUT0 + k + last]
             st[old_tail, NOUT] = last
@@ -94,7 +100,7 @@ def _move_out_edge(st, k, f, old_tail, new_tail, new_head):
 
 
 @njit(cache=True)
-def _find_pebble(a, b, k, uf, st, tail, head, epoch, queue):
+def _find_pebble(a, b, k, uf, st, eu, ev, epoch, queue):
     """Bring one free pebble to root ``a`` or root ``b`` (breadth-first from both at once).
 
     A full end has no out-edges, so nothing is ever routed to it. Returns
@@ -129,10 +135,7 @@ def _find_pebble(a, b, k, uf, st, tail, head, epoch, queue):
                 while y != root:  # reverse the path root -> ... -> x
                     f = st[y, PEDGE]
                     t = st[y, PRED]
-                    h = head[f]  # the end of f inside y becomes its tail
-                    head[f] = tail[f]
-                    tail[f] = h
-                    _move_out_edge(st, k, f, t, y, head[f])
+                    _reverse_out_edge(st, k, eu, ev, f, t, y)
                     y = t
                 st[root, PEB] += 1
                 return True, qt
@@ -171,7 +174,7 @@ def play_contracted(n, eu, ev, k, l, width, want_clusters=True):
     """Insert the edges in order on the region-contracted graph (``1 <= l <= k``).
 
     ``eu, ev`` are (E,) int32; ``width`` is :func:`state_width`. Returns ``(independent (E,),
-    stressed (E,), label (n,), n_clusters, search_visits, region (n,))``; ``label`` is the
+    label (n,), n_clusters, search_visits, region (n,))``; ``label`` is the
     rigid-cluster label of each vertex (-1 outside every tight set of >= 2 vertices), 0 ..
     n_clusters - 1 in no particular order (``_locality.caller_labels`` numbers them in order of
     each cluster's smallest vertex); ``search_visits`` counts the contracted
@@ -188,8 +191,6 @@ def play_contracted(n, eu, ev, k, l, width, want_clusters=True):
         st[v, SIZE] = 1
         st[v, LABEL] = -1
     active = np.zeros(m, np.bool_)
-    tail = eu.copy()
-    head = ev.copy()
     queue = np.empty(max(n, 2), np.int32)
     epoch = 0
     visits = 0
@@ -202,7 +203,7 @@ def play_contracted(n, eu, ev, k, l, width, want_clusters=True):
         nv = 0
         while st[ra, PEB] + st[rb, PEB] < l + 1:
             epoch = _next_epoch(st, epoch)
-            found, nv = _find_pebble(ra, rb, k, uf, st, tail, head, epoch, queue)
+            found, nv = _find_pebble(ra, rb, k, uf, st, eu, ev, epoch, queue)
             visits += nv
             if not found:
                 ok = False
@@ -214,8 +215,6 @@ def play_contracted(n, eu, ev, k, l, width, want_clusters=True):
             else:
                 t = rb
                 hv = eu[e]
-                tail[e] = ev[e]
-                head[e] = eu[e]
             st[t, PEB] -= 1
             j = st[t, NOUT]
             st[t, OUT0 + j] = e
@@ -240,17 +239,14 @@ def play_contracted(n, eu, ev, k, l, width, want_clusters=True):
 
     for v in range(n):  # full path compression: from here on uf[v] is v's root
         uf[v] = _root(uf, v)
-    stressed = np.empty(m, np.bool_)
-    for e in range(m):
-        stressed[e] = uf[eu[e]] == uf[ev[e]]
     label = np.full(n, -1, np.int32)
     if not want_clusters:
-        return active, stressed, label, 0, visits, uf
+        return active, label, 0, visits, uf
     n_root_clusters, comp_visits = _contracted_components(n, eu, ev, k, l, active, uf, st,
-                                                          tail, head, epoch, queue)
+                                                          epoch, queue)
     for v in range(n):
         label[v] = st[uf[v], LABEL]
-    return active, stressed, label, n_root_clusters, visits + comp_visits, uf
+    return active, label, n_root_clusters, visits + comp_visits, uf
 
 
 @njit(cache=True, inline="always")
@@ -262,7 +258,7 @@ def _is_out_edge(st, k, x, f):
 
 
 @njit(cache=True)
-def _contracted_components(n, eu, ev, k, l, active, uf, st, tail, head, epoch, queue):
+def _contracted_components(n, eu, ev, k, l, active, uf, st, epoch, queue):
     """Maximal tight sets of the contracted graph, as ``st[root, LABEL]`` (-1: none).
 
     The decomposition of ``_pebble_core.rigid_components`` on contracted vertices: the reach R
@@ -314,7 +310,7 @@ def _contracted_components(n, eu, ev, k, l, active, uf, st, tail, head, epoch, q
                 continue  # a tight set holding a and b carries exactly l free pebbles
             while st[a, PEB] + st[b, PEB] < l:
                 epoch = _next_epoch(st, epoch)
-                found, nv = _find_pebble(a, b, k, uf, st, tail, head, epoch, queue)
+                found, nv = _find_pebble(a, b, k, uf, st, eu, ev, epoch, queue)
                 visits += nv
                 if not found:
                     raise RuntimeError("pebble game invariant broken: cannot gather l pebbles")

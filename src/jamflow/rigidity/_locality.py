@@ -141,33 +141,39 @@ def edges_in_local_order(n, tu, tv, radix_bits):
     for q in range(n_buckets):
         bucket_start[q + 1] += bucket_start[q]
     fill = bucket_start[:-1].copy()
-    su = np.empty(m, np.int32)
-    sv = np.empty(m, np.int32)
+    lu = np.empty(m, np.int32)
+    lv = np.empty(m, np.int32)
     for e in range(m):
         q = min(tu[e], tv[e]) >> hi_shift
         p = fill[q]
         fill[q] = p + 1
-        su[p] = tu[e]
-        sv[p] = tv[e]
+        lu[p] = tu[e]
+        lv[p] = tv[e]
     if hi_shift == 0:
-        return su, sv
-    lu = np.empty(m, np.int32)
-    lv = np.empty(m, np.int32)
+        return lu, lv
+    largest = 0
+    for q in range(n_buckets):
+        largest = max(largest, bucket_start[q + 1] - bucket_start[q])
+    su = np.empty(largest, np.int32)  # one bucket at a time, in cache
+    sv = np.empty(largest, np.int32)
     count = np.zeros(low_mask + 2, np.int64)
     for q in range(n_buckets):
         s = bucket_start[q]
         t = bucket_start[q + 1]
         count[:] = 0
         for p in range(s, t):
-            count[(min(su[p], sv[p]) & low_mask) + 1] += 1
+            count[(min(lu[p], lv[p]) & low_mask) + 1] += 1
         for d in range(low_mask + 1):
             count[d + 1] += count[d]
         for p in range(s, t):
-            d = min(su[p], sv[p]) & low_mask
-            r = s + count[d]
+            d = min(lu[p], lv[p]) & low_mask
+            r = count[d]
             count[d] += 1
-            lu[r] = su[p]
-            lv[r] = sv[p]
+            su[r] = lu[p]
+            sv[r] = lv[p]
+        for p in range(s, t):
+            lu[p] = su[p - s]
+            lv[p] = sv[p - s]
     return lu, lv
 
 
