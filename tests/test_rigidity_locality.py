@@ -118,3 +118,14 @@ def test_overlap_network_mean_contact_number_follows_the_target():
     for z in (3.0, 6.0):
         net = overlap_network(4096, z, rng=5)
         assert abs(2 * net.n_contacts / net.n_particles - z) < 0.15
+
+
+def test_result_pickles_before_and_after_independent():
+    import pickle
+
+    edges = np.repeat(np.array([[0, 1], [1, 2], [2, 0], [0, 3], [1, 3], [2, 3]]), 2, axis=0)
+    res = pebble_game(4, edges, 3, 2)
+    ref = pebble_game(4, edges, 3, 2, algorithm="plain").independent
+    np.testing.assert_array_equal(pickle.loads(pickle.dumps(res)).independent, ref)
+    res.independent  # noqa: B018 (computes and caches it)
+    np.testing.assert_array_equal(pickle.loads(pickle.dumps(res)).independent, ref)

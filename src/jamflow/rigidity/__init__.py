@@ -26,7 +26,6 @@ caller's order is then recomputed on demand. The other ``(k, l)`` use the plain 
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,7 +95,9 @@ class PebbleGameResult:
     stressed: np.ndarray
     _n_independent: int
     _independent: np.ndarray | None
-    _replay_independent: Callable[[], np.ndarray] | None
+    # contracted game: the stressed region (union-find root) of each local vertex, from which
+    # independent is replayed on first access; None for the plain game
+    _region: np.ndarray | None
     _vertex_cluster: np.ndarray | None
     _n_clusters: int
     # the edges' ends (E,) in the game's local numbers and the cluster label (n,) of each local
@@ -112,6 +113,19 @@ class PebbleGameResult:
             # a cache on a frozen result: the value is a function of the inputs alone
             object.__setattr__(self, "_independent", _readonly(self._replay_independent()))
         return self._independent
+
+    def _replay_independent(self) -> np.ndarray:
+        """The greedy basis in the caller's order: the stressed edges replayed region by
+        region (see :mod:`jamflow.rigidity._locality`); every other edge is a coloop."""
+        ids, cu, cv, n_s = _locality.caller_order_replay(
+            self.n_vertices, self._end_u, self._end_v, self.stressed, self._region
+        )
+        independent = np.ones(self.n_edges, np.bool_)
+        width = _contracted.state_width(self.k)
+        independent[ids] = _contracted.play_contracted(
+            n_s, cu, cv, self.k, self.l, width, False
+        )[0]
+        return independent
 
     @property
     def n_independent(self) -> int:
@@ -268,8 +282,7 @@ def pebble_game(
     if bad >= 0:
         raise ValueError(f"edge {bad} = {edges[bad].tolist()} is a self-loop")
     m = tu.size
-    replay = None
-    independent = None
+    region = independent = None
     if contracted:
         width = _contracted.state_width(k)
         lu, lv = _locality.edges_in_local_order(n, tu, tv, _locality.RADIX_BITS)
@@ -281,12 +294,6 @@ def pebble_game(
         stressed = _locality.stressed_in_caller_order(tu, tv, region)
         label, label_of_end = _locality.caller_labels(label_l, rank, n_clusters)
         label = _readonly(label)
-
-        def replay():
-            ids, cu, cv, n_s = _locality.caller_order_replay(n, tu, tv, stressed, region)
-            ind = np.ones(m, np.bool_)
-            ind[ids] = _contracted.play_contracted(n_s, cu, cv, k, l, width, False)[0]
-            return ind
     else:
         visits = -1  # the plain game does not count its search work
         e64, v64 = tu.astype(np.int64), tv.astype(np.int64)
@@ -307,7 +314,7 @@ def pebble_game(
         stressed=_readonly(stressed),
         _n_independent=n_independent,
         _independent=None if independent is None else _readonly(independent),
-        _replay_independent=replay,
+        _region=None if region is None else _readonly(region),
         _vertex_cluster=label,
         _n_clusters=int(n_clusters),
         _end_u=_readonly(tu),
