@@ -3,6 +3,8 @@
 The triangular lattice of unit disks is the classic test bed of rigidity percolation: intact it
 is over-constrained (Z = 6), and removing bonds at random drives it through the rigidity
 transition. Positions sit in a sheared periodic box so the image-shift machinery is exercised.
+Overlap networks of disks at random positions (:func:`overlap_network`) are the disordered
+counterpart, with particle numbers random in space as LAMMPS atom ids are.
 """
 
 from __future__ import annotations
