@@ -100,12 +100,14 @@ def _reverse_out_edge(st, k, eu, ev, f, old_tail, new_tail):
 
 
 @njit(cache=True)
-def _find_pebble(a, b, k, uf, st, eu, ev, epoch, queue):
-    """Bring one free pebble to root ``a`` or root ``b`` (breadth-first from both at once).
+def _search(a, b, k, uf, st, eu, ev, epoch, queue, move_pebble):
+    """Breadth-first search from roots {a, b} along out-edges, stopping at the first root other
+    than a and b that holds a free pebble.
 
-    A full end has no out-edges, so nothing is ever routed to it. Returns
-    ``(found, n_visited)``. After a failure ``queue[:n_visited]`` holds exactly the roots
-    reachable from {a, b} (stamped ``epoch``), a and b included.
+    With ``move_pebble`` the pebble is brought to a or b (the path to it is reversed); without,
+    the search only looks. A full end has no out-edges, so nothing is ever routed to it.
+    Returns ``(found, n_visited)``; when nothing is found ``queue[:n_visited]`` holds exactly
+    the roots reachable from {a, b} (stamped ``epoch``), a and b included.
     """
     st[a, STAMP] = epoch
     st[b, STAMP] = epoch
@@ -129,44 +131,18 @@ def _find_pebble(a, b, k, uf, st, eu, ev, epoch, queue):
             queue[qt] = x
             qt += 1
             if st[x, PEB] > 0:  # x is neither a nor b: both are stamped
-                root = st[x, ORIGIN]
-                st[x, PEB] -= 1
-                y = x
-                while y != root:  # reverse the path root -> ... -> x
-                    f = st[y, PEDGE]
-                    t = st[y, PRED]
-                    _reverse_out_edge(st, k, eu, ev, f, t, y)
-                    y = t
-                st[root, PEB] += 1
+                if move_pebble:
+                    root = st[x, ORIGIN]
+                    st[x, PEB] -= 1
+                    y = x
+                    while y != root:  # reverse the path root -> ... -> x
+                        f = st[y, PEDGE]
+                        t = st[y, PRED]
+                        _reverse_out_edge(st, k, eu, ev, f, t, y)
+                        y = t
+                    st[root, PEB] += 1
                 return True, qt
     return False, qt
-
-
-@njit(cache=True)
-def _reach(a, b, k, uf, st, epoch, queue):
-    """Roots reachable from {a, b} along out-edges; stops at a free pebble elsewhere.
-
-    Returns ``(n_reached, hit)`` with the reached roots in ``queue[:n_reached]``.
-    """
-    st[a, STAMP] = epoch
-    st[b, STAMP] = epoch
-    queue[0] = a
-    queue[1] = b
-    qt = 2
-    qh = 0
-    while qh < qt:
-        w = queue[qh]
-        qh += 1
-        for j in range(st[w, NOUT]):
-            x = _root(uf, st[w, OUT0 + k + j])
-            if st[x, STAMP] == epoch:
-                continue
-            st[x, STAMP] = epoch
-            queue[qt] = x
-            qt += 1
-            if st[x, PEB] > 0:
-                return qt, True
-    return qt, False
 
 
 @njit(cache=True)
@@ -203,7 +179,7 @@ def play_contracted(n, eu, ev, k, l, width, want_clusters=True):
         nv = 0
         while st[ra, PEB] + st[rb, PEB] < l + 1:
             epoch = _next_epoch(st, epoch)
-            found, nv = _find_pebble(ra, rb, k, uf, st, eu, ev, epoch, queue)
+            found, nv = _search(ra, rb, k, uf, st, eu, ev, epoch, queue, True)
             visits += nv
             if not found:
                 ok = False
@@ -310,14 +286,14 @@ def _contracted_components(n, eu, ev, k, l, active, uf, st, epoch, queue):
                 continue  # a tight set holding a and b carries exactly l free pebbles
             while st[a, PEB] + st[b, PEB] < l:
                 epoch = _next_epoch(st, epoch)
-                found, nv = _find_pebble(a, b, k, uf, st, eu, ev, epoch, queue)
+                found, nv = _search(a, b, k, uf, st, eu, ev, epoch, queue, True)
                 visits += nv
                 if not found:
                     raise RuntimeError("pebble game invariant broken: cannot gather l pebbles")
             if st[a, PEB] + st[b, PEB] > l:
                 continue
             epoch = _next_epoch(st, epoch)
-            nr, hit = _reach(a, b, k, uf, st, epoch, queue)
+            hit, nr = _search(a, b, k, uf, st, eu, ev, epoch, queue, False)
             visits += nr
             if hit:
                 continue
