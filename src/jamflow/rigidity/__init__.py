@@ -185,8 +185,11 @@ class PebbleGameResult:
 ALGORITHMS = ("auto", "contracted", "plain")
 
 
-def _vertex_rank(positions, n: int) -> np.ndarray:
-    """(n,) int32 local number of each vertex along a path through space; empty: identity."""
+def _vertex_rank(positions, n: int, contracted: bool) -> np.ndarray:
+    """(n,) int32 local number of each vertex along a path through space; empty: identity.
+
+    ``positions`` are checked for both games; only the contracted game uses an order.
+    """
     if positions is None:
         return np.zeros(0, np.int32)
     pts = np.asarray(positions, dtype=float)
@@ -198,21 +201,9 @@ def _vertex_rank(positions, n: int) -> np.ndarray:
     if not np.all(np.isfinite(pts[:, :2])):
         bad = int(np.flatnonzero(~np.isfinite(pts[:, :2]).all(axis=1))[0])
         raise ValueError(f"positions[{bad}] = {pts[bad].tolist()} is not finite")
+    if not contracted:
+        return np.zeros(0, np.int32)
     return _locality.spatial_order(np.ascontiguousarray(pts[:, :2]), n)
-
-
-def _number_by_smallest_vertex(label: np.ndarray, n_clusters: int) -> np.ndarray:
-    """Renumber cluster labels (n,) in order of each cluster's smallest vertex (-1 stays)."""
-    if n_clusters == 0:
-        return label
-    inside = np.flatnonzero(label >= 0)
-    first = np.full(n_clusters, label.size, np.int64)
-    np.minimum.at(first, label[inside], inside)
-    rank = np.empty(n_clusters, np.int64)
-    rank[np.argsort(first, kind="stable")] = np.arange(n_clusters)
-    out = label.copy()
-    out[inside] = rank[label[inside]]
-    return out
 
 
 def pebble_game(
@@ -271,9 +262,7 @@ def pebble_game(
     if not np.issubdtype(edges.dtype, np.integer) or edges.dtype.itemsize > 8:
         edges = edges.astype(np.int64)
     contracted = contract_ok and algorithm != "plain"
-    rank = _vertex_rank(positions, n)  # validated for both games, used by the contracted one
-    if not contracted:
-        rank = np.zeros(0, np.int32)
+    rank = _vertex_rank(positions, n, contracted)
     tu, tv, bad, why = _locality.local_edges(edges, n, rank)
     if bad >= 0 and why == 1:
         raise ValueError(
@@ -305,7 +294,10 @@ def pebble_game(
             label, n_clusters = _pebble_core.rigid_components(
                 n, e64, v64, k, l, independent, peb, tail, head, off, inc
             )
-            label = label_of_end = _readonly(_number_by_smallest_vertex(label, n_clusters))
+            # the same numbering as the contracted game's: by smallest vertex
+            label = label_of_end = _readonly(
+                _locality.caller_labels(label, rank, n_clusters)[0]
+            )
     return PebbleGameResult(
         k=k,
         l=l,
