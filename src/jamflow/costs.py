@@ -37,7 +37,7 @@ The defaults come from this repository's benchmarks; pass your own measurements:
   :data:`DUMP_SECONDS_PER_BYTE` = 60 ns: ``bench_storage.py --lammps-dumps 16384``.
 * :data:`ANALYSIS_SECONDS_PER_PARTICLE` = 2e-5: an older ``benchmarks/bench_rigidity.py``'s
   whole per-frame analysis at N = 16384 with a spanning cluster, 0.22-0.31 s. Kept as an upper
-  bound: the current benchmark's analyze_frame takes 0.015-0.03 s there, and 2-6 s at 10^6.
+  bound: the current benchmark's analyze_frame takes 0.015-0.03 s there, and 1.5-5 s at 10^6.
 * :data:`PSEUDO_SECONDS_PER_PARTICLE` = 1e-2: a pseudo-frictional analysis (linear programs)
   took 6-54 s a frame at N = 2304 (``benchmarks/bench_pseudofrictional.py``).
 """
