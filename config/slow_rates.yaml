@@ -8,28 +8,29 @@
 # default campaign's), niced, and start the same command again after any stop: each run writes
 # run.partial.h5 with restart files and resumes from its last complete frame.
 #
-# III (SI Fig. 3, mu = 0.1): N = 1024 at the SI's 5e-6 and the decade above, 4 seeds to strain
+# III (SI Fig. 3, mu = 0.1): N = 1024 at the SI's 5e-4 and 5e-6 and the decade between, 4 seeds to strain
 #   0.5 at dt 0.01 (about 45 min of one core a seed at 5e-6): whether the mu = 0.1 transition
 #   comes before Z_mu = 3. dt 0.01 is checked at 5e-5 by benchmarks/dt_convergence.py
 #   (docs/guide/timestep.md).
-# I (SI Fig. 2, mu = 1): N = 4096, 12 seeds at 1.6e-3 and 5e-5, so that the width of P_inf's
-#   rise in Z_mu is compared at three standard errors.
+# I (SI Fig. 2, mu = 1): N = 4096, 12 seeds at 5e-3, 1.6e-3, 5e-4 and 5e-5 (the showcase's
+#   two decades less 1.6e-4), so that the width of P_inf's rise in Z_mu at 1.6e-3 and 5e-5 is
+#   compared at three standard errors.
 
 seeds: [1, 2, 3, 4]
 
 campaign:
-  III:                    # mu = 0.1 (SI Fig. 3): the showcase's 5e-5 and the SI's 5e-6, same packings
+  III:                    # mu = 0.1 (SI Fig. 3): the SI's 5e-4 and 5e-6 and the decade between
     set: III
     protocol: finite_rate
-    rates: [5.0e-5, 5.0e-6]
+    rates: [5.0e-4, 5.0e-5, 5.0e-6]
     N: 1024
     strain_max: 0.5
     frame_interval: 0.005
     dt: 0.01
-  I:                      # mu = 1 (SI Fig. 2): 12 seeds at 1.6e-3 and 5e-5, same packings
+  I:                      # mu = 1 (SI Fig. 2): 12 seeds, two decades of rate, same packings
     set: I
     protocol: finite_rate
-    rates: [1.6e-3, 5.0e-5]
+    rates: [5.0e-3, 1.6e-3, 5.0e-4, 5.0e-5]
     N: 4096
     seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]
     strain_max: 0.5
