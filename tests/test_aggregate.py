@@ -9,12 +9,13 @@ from jamflow.cli import main
 
 
 def frames_table():
+    """Sheared finite-rate frames (strain > 0: frame 0 is tested on its own below)."""
     rows = []
     for rate in (1e-4, 1e-3):
         for seed in (1, 2):
             for q, zmu in enumerate([2.91, 2.95, 3.02, 3.08, 3.15]):
                 rows.append(dict(set="I", protocol="finite_rate", rate=rate, mu=1.0, N=64,
-                                 epsilon=1e-12, seed=seed, frame=q, strain=0.01 * q,
+                                 epsilon=1e-12, seed=seed, frame=q, strain=0.01 * (q + 1),
                                  Z_mu=zmu + 0.001 * seed, P_inf=float(zmu > 3) * seed / 2))
     return pd.DataFrame(rows)
 
@@ -86,8 +87,32 @@ def test_nan_quantities_are_counted_and_nan_bins_never_filled():
     # binned by strain, the frame with NaN Z_mu is binned normally
     by_strain = bin_frames(t, "strain", 0.01)
     sel = by_strain[(by_strain.quantity == "Z_mu") & (by_strain.rate == 1e-4)]
-    assert sel.loc[np.isclose(sel.bin_lo, 0.0), ["count", "n_nan"]].values.tolist() == [[1, 1]]
+    assert sel.loc[np.isclose(sel.bin_lo, 0.01), ["count", "n_nan"]].values.tolist() == [[1, 1]]
     assert (sel["n_by_nan"] == 0).all()
+
+
+def test_finite_rate_frame_0_lies_in_no_Z_bin_but_in_the_strain_bins():
+    # SI section IV bins P_inf by Z_mu over strained samples: a finite-rate run's frame 0 (the
+    # prepared packing) is counted, not binned; quasi-static frame 0 (a relaxed state) is binned
+    t = frames_table()
+    zero = t[t.frame == 0].assign(frame=-1, strain=0.0, Z_mu=3.55, P_inf=0.77)
+    qs = zero.assign(protocol="quasistatic", rate=0.0, set="II")
+    t = pd.concat([t, zero, qs], ignore_index=True)
+    agg = bin_frames(t, "Z_mu", 0.1)
+    fr = agg[(agg.protocol == "finite_rate") & (agg.quantity == "P_inf")]
+    assert not np.isclose(fr.bin_lo, 3.5).any()  # frame 0's Z_mu bin is not drawn
+    assert (fr["n_unsheared"] == 2).all()  # one frame 0 per seed, in each rate's group
+    assert fr[fr.rate == 1e-4]["count"].sum() == 10  # the sheared frames only
+    q = agg[(agg.protocol == "quasistatic") & (agg.quantity == "P_inf")]
+    assert np.isclose(q.bin_lo, 3.5).any() and (q["n_unsheared"] == 0).all()
+    by_strain = bin_frames(t, "strain", 0.01)
+    s0 = by_strain[(by_strain.protocol == "finite_rate") & (by_strain.quantity == "P_inf")
+                   & np.isclose(by_strain.bin_lo, 0.0)]
+    assert s0["count"].tolist() == [2, 2] and (by_strain["n_unsheared"] == 0).all()
+    left = left_out_table(t, ["Z_mu", "strain"])
+    fr_left = left[(left.protocol == "finite_rate")]
+    assert fr_left.loc[fr_left.by == "Z_mu", "n_unsheared"].tolist() == [2, 2]
+    assert fr_left.loc[fr_left.by == "strain", "n_unsheared"].tolist() == [0, 0]
 
 
 def random_table(seed=3, n_seeds=4):

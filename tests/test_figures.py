@@ -55,6 +55,26 @@ def errorbars(ax) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
     return out
 
 
+def errorbars_asym(ax) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """gid -> (x, y, lower, upper): each bar's extent below and above its point."""
+    out = {}
+    for c in ax.containers:
+        line = c.lines[0]
+        y = np.asarray(line.get_ydata(), float)
+        segs = c.lines[2][0].get_segments()
+        lower = np.array([yy - s[0, 1] if len(s) else np.nan
+                          for yy, s in zip(y, segs, strict=True)])
+        upper = np.array([s[1, 1] - yy if len(s) else np.nan
+                          for yy, s in zip(y, segs, strict=True)])
+        out[line.get_gid()] = (np.asarray(line.get_xdata(), float), y, lower, upper)
+    return out
+
+
+def clipped(mean, sem, lo=0.0, hi=1.0):
+    """The bars a fraction must show: the standard error, cut at the quantity's range."""
+    return np.minimum(sem, mean - lo), np.minimum(sem, hi - mean)
+
+
 def lines_by_gid(ax) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     return {
         ln.get_gid(): (np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float))
@@ -134,21 +154,40 @@ def test_sci_and_caption(agg):
 def test_fig2_one_curve_per_rate_matching_table(agg, tmp_path):
     fig = F.fig2(agg, tmp_path / "fig2")
     assert_outputs(tmp_path / "fig2")
-    ax = fig.axes[0]
-    curves = errorbars(ax)
+    ax, ax_reach = fig.axes
+    curves = errorbars_asym(ax)
     assert len(curves) == 3  # the mu = 0.1 and quasi-static rows are not drawn
+    markers = set()
     for r in RATES:
         gid = f"P_inf|$\\dot\\gamma = {sci(r)}$"
         assert gid in curves, curves.keys()
-        assert_curve(
-            curves[gid], expected(agg, "P_inf", "Z_mu", mu=1.0, rate=r, protocol="finite_rate")
-        )
+        x, y, lower, upper = curves[gid]
+        ex, ey, esem = expected(agg, "P_inf", "Z_mu", mu=1.0, rate=r, protocol="finite_rate")
+        np.testing.assert_allclose(x, ex)
+        np.testing.assert_allclose(y, ey)
+        # bars: the standard error over seeds, never below P_inf = 0 or above 1
+        want_lo, want_hi = clipped(ey, esem)
+        np.testing.assert_allclose(lower, want_lo, equal_nan=True, atol=1e-12)
+        np.testing.assert_allclose(upper, want_hi, equal_nan=True, atol=1e-12)
+        assert np.nanmin(y - lower) >= -1e-12 and np.nanmax(y + upper) <= 1 + 1e-12
+        markers.add(lines_by_gid(ax)[gid][0].size and
+                    next(ln.get_marker() for ln in ax.lines if ln.get_gid() == gid))
+        # the strip below: one bar from the curve's first bin to its last
+        rx, ry = lines_by_gid(ax_reach)[f"reach|$\\dot\\gamma = {sci(r)}$"]
+        np.testing.assert_allclose(rx, [ex.min(), ex.max()])
+    assert len(markers) == 3  # every curve its own marker
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert legend == [f"$\\dot\\gamma = {sci(r)}$" for r in RATES]
+    assert legend[:3] == [f"$\\dot\\gamma = {sci(r)}$" for r in RATES]
     sub = agg[(agg["quantity"] == "P_inf") & (agg["by"] == "Z_mu") & (agg["mu"] == 1.0)
               & (agg["protocol"] == "finite_rate")]
     lo, hi = sub["n_seeds"].min(), sub["n_seeds"].max()
     assert f"set I | N = 256 | {lo}-{hi} seeds per bin" in ax.get_title(loc="left")
+    # the open markers of single-seed bins are explained in the legend when there are any
+    assert (len(legend) == 4) == bool((sub["n_seeds"] == 1).any())
+    # the isostatic line is in the x range and its label left of it, inside the axes
+    assert ax.get_xlim()[0] < 3.0 < ax.get_xlim()[1]
+    label = next(t for t in ax.texts if "Z_\\mu = 3" in t.get_text())
+    assert label.get_ha() == "right"
 
 
 def test_single_seed_bins_have_open_markers_and_no_bar(agg, tmp_path):
@@ -159,6 +198,8 @@ def test_single_seed_bins_have_open_markers_and_no_bar(agg, tmp_path):
     fig = F.fig2(one, tmp_path / "fig2")
     ax = fig.axes[0]
     curves = errorbars(ax)
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert legend[-1].startswith("open: one seed in the bin")
     n_single = 0
     for r in RATES:
         gid = f"P_inf|$\\dot\\gamma = {sci(r)}$"
@@ -173,21 +214,30 @@ def test_single_seed_bins_have_open_markers_and_no_bar(agg, tmp_path):
         n_single += len(want)
     assert n_single > 0
     assert "1-3 seeds per bin" in ax.get_title(loc="left")
-    assert ax.get_xlabel() == r"$Z_\mu$" and ax.get_ylabel() == r"$P_\infty$"
+    # the x label moved to the strip below, which shares the axis
+    assert fig.axes[1].get_xlabel() == r"$Z_\mu$" and ax.get_ylabel() == r"$P_\infty$"
 
 
 def test_fig3_stress_and_P_inf_for_mu_0_1(agg, tmp_path):
     fig = F.fig3(agg, tmp_path / "fig3")
     assert_outputs(tmp_path / "fig3")
-    ax_a, ax_b = fig.axes
-    ca, cb = errorbars(ax_a), errorbars(ax_b)
+    ax_a, ax_b, ax_reach = fig.axes
+    ca, cb = errorbars(ax_a), errorbars_asym(ax_b)
     assert len(ca) == len(cb) == 3
     for r in RATES:
         lab = f"$\\dot\\gamma = {sci(r)}$"
         cond = dict(mu=0.1, rate=r, protocol="finite_rate")
         assert_curve(ca[f"shear_stress|{lab}"], expected(agg, "shear_stress", "strain", **cond))
-        assert_curve(cb[f"P_inf|{lab}"], expected(agg, "P_inf", "Z_mu", **cond))
+        x, y, lower, upper = cb[f"P_inf|{lab}"]
+        ex, ey, esem = expected(agg, "P_inf", "Z_mu", **cond)
+        np.testing.assert_allclose(np.c_[x, y], np.c_[ex, ey])
+        np.testing.assert_allclose(np.c_[lower, upper], np.c_[clipped(ey, esem)],
+                                   equal_nan=True, atol=1e-12)
+        assert f"reach|{lab}" in lines_by_gid(ax_reach)
     assert "epsilon/\\sigma^2" in ax_a.get_ylabel()  # units of stress
+    # the column is -sxy, and the label says so
+    assert "-\\sigma_{xy}" in ax_a.get_ylabel()
+    assert ax_b.get_ylim()[0] <= 0 and ax_b.get_ylim()[1] >= 1  # P_inf's whole range
     assert "set III" in ax_a.get_title(loc="left")
 
 
@@ -859,6 +909,8 @@ def groupby_expectation(frames, quantity, by, width, **cond):
     for k, v in cond.items():
         m &= np.isclose(frames[k], v) if isinstance(v, float) else (frames[k] == v).to_numpy()
     m &= ~((frames["protocol"] == "quasistatic") & ~frames["force_balanced"]).to_numpy()
+    if by != "strain":  # a finite-rate frame 0 is no strained sample (SI section IV)
+        m &= ~((frames["protocol"] == "finite_rate") & (frames["strain"] == 0)).to_numpy()
     sub = frames[m & frames[by].notna().to_numpy()].copy()
     sub["b"] = np.floor(sub[by] / width + 1e-9).astype(int)
     xs, ys, es = [], [], []

@@ -38,11 +38,11 @@ ID_COLUMNS = set(GROUP_KEYS) | set(MODE_KEYS) | {"seed", "frame", "k", "l", "for
                                                   "phi"}
 LONG_COLUMNS = list(GROUP_KEYS) + list(MODE_KEYS) + [
     "by", "bin_lo", "bin_hi", "bin_center", "quantity", "mean", "sem", "count", "n_seeds",
-    "n_nan", "n_by_nan", "n_unbalanced",
+    "n_nan", "n_by_nan", "n_unbalanced", "n_unsheared",
 ]  # fmt: skip
 #: columns of :func:`left_out_table`
 LEFT_OUT_COLUMNS = list(GROUP_KEYS) + list(MODE_KEYS) + [
-    "n_frames", "n_unbalanced", "by", "n_by_nan",
+    "n_frames", "n_unbalanced", "by", "n_by_nan", "n_unsheared",
 ]  # fmt: skip
 
 _TRUE = {"true", "1", "1.0", "yes"}
@@ -92,6 +92,22 @@ def unbalanced_mask(frames: pd.DataFrame) -> np.ndarray:
     return quasistatic & false & ~missing
 
 
+def unsheared_mask(frames: pd.DataFrame, by: str) -> np.ndarray:
+    """(rows,) bool: finite-rate frames at strain 0 when binning by anything but the strain.
+
+    SI section IV bins P_inf by Z_mu "for each strained sample": a finite-rate run's frame 0
+    is the prepared packing, not a state of shear at the run's rate, so it lies in no Z_mu,
+    Z_NR or Z bin (it stays the strain-0 point of the curves against strain). Quasi-static
+    frame 0 is a relaxed state like every other frame and is binned.
+    """
+    n = len(frames)
+    if by == "strain" or n == 0 or "strain" not in frames.columns:
+        return np.zeros(n, dtype=bool)
+    finite_rate = (frames["protocol"].astype(str) == "finite_rate").to_numpy()
+    strain = pd.to_numeric(frames["strain"], errors="coerce").to_numpy(float)
+    return finite_rate & (strain == 0.0)
+
+
 def balanced_frames(frames: pd.DataFrame, include_unbalanced: bool = False) -> pd.DataFrame:
     """The frames an aggregate or figure uses: without the unbalanced quasi-static ones unless
     ``include_unbalanced``. ``attrs['n_unbalanced']`` holds how many were left out."""
@@ -128,7 +144,9 @@ def bin_frames(
     - ``n_by_nan``: frames of the group whose ``by`` is NaN (e.g. Z_mu of a frame with no
       non-rattler), which lie in no bin;
     - ``n_unbalanced``: quasi-static frames of the group left out as not force balanced
-      (see :func:`unbalanced_mask`; 0 with ``include_unbalanced``).
+      (see :func:`unbalanced_mask`; 0 with ``include_unbalanced``);
+    - ``n_unsheared``: finite-rate frames 0 of the group, in no bin unless ``by`` is the
+      strain (see :func:`unsheared_mask`).
 
     A bin where a quantity is NaN in every frame has no row for it. Frames without a ``seed``
     column count as one seed.
@@ -153,11 +171,16 @@ def bin_frames(
 
     drop = np.zeros(len(df), bool) if include_unbalanced else unbalanced_mask(df)
     df["_unbalanced"] = drop
+    unsheared = unsheared_mask(df, by) & ~drop
+    df["_unsheared"] = unsheared
+    drop = drop | unsheared
     byv = pd.to_numeric(df[by], errors="coerce").to_numpy(float)
     df["_by_nan"] = ~np.isfinite(byv) & ~drop
     # Group-level counts, attached to every row of the group afterwards.
-    gcounts = df.groupby(group_keys, dropna=False, sort=True)[["_unbalanced", "_by_nan"]].sum()
-    gcounts = gcounts.rename(columns={"_unbalanced": "n_unbalanced", "_by_nan": "n_by_nan"})
+    gcounts = df.groupby(group_keys, dropna=False, sort=True)[
+        ["_unbalanced", "_by_nan", "_unsheared"]].sum()
+    gcounts = gcounts.rename(columns={"_unbalanced": "n_unbalanced", "_by_nan": "n_by_nan",
+                                      "_unsheared": "n_unsheared"})
 
     df = df.loc[~drop & np.isfinite(byv)].copy()
     if df.empty:
@@ -199,7 +222,7 @@ def bin_frames(
     for g in LONG_COLUMNS:
         if g not in long.columns:
             long[g] = np.nan
-    for c in ("count", "n_seeds", "n_nan", "n_by_nan", "n_unbalanced"):
+    for c in ("count", "n_seeds", "n_nan", "n_by_nan", "n_unbalanced", "n_unsheared"):
         long[c] = long[c].fillna(0).astype(np.int64)
     return long[LONG_COLUMNS].reset_index(drop=True)
 
@@ -220,7 +243,8 @@ def left_out_table(
     frames: pd.DataFrame, bys: Iterable[str], *, include_unbalanced: bool = False
 ) -> pd.DataFrame:
     """Per group and binning variable: frames in the table, quasi-static frames left out as
-    not force balanced, and frames whose binning variable is NaN (in no bin).
+    not force balanced, frames whose binning variable is NaN (in no bin), and finite-rate
+    frames 0 in no bin (:func:`unsheared_mask`).
 
     One row per (group, by) of :data:`LEFT_OUT_COLUMNS`; a group whose frames were all left
     out still has its rows, so the count is never lost with the frames.
@@ -236,12 +260,15 @@ def left_out_table(
         if by not in df.columns:
             continue
         byv = pd.to_numeric(df[by], errors="coerce").to_numpy(float)
-        df["_by_nan"] = ~np.isfinite(byv) & ~drop
+        unsheared = unsheared_mask(df, by) & ~drop
+        df["_by_nan"] = ~np.isfinite(byv) & ~drop & ~unsheared
+        df["_unsheared"] = unsheared
         g = df.groupby(keys, dropna=False, sort=True)
         part = pd.DataFrame({
             "n_frames": g.size(),
             "n_unbalanced": g["_unbalanced"].sum(),
             "n_by_nan": g["_by_nan"].sum(),
+            "n_unsheared": g["_unsheared"].sum(),
         }).reset_index()  # fmt: skip
         part["by"] = by
         parts.append(part)

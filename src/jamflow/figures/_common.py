@@ -93,7 +93,7 @@ def check_aggregate(agg: pd.DataFrame) -> pd.DataFrame:
             f"allowed: {list(PROTOCOLS)}"
         )
     out = with_modes(agg)
-    for col in ("n_nan", "n_by_nan", "n_unbalanced"):
+    for col in ("n_nan", "n_by_nan", "n_unbalanced", "n_unsheared"):
         if col not in out.columns:
             out[col] = 0
     out.attrs = dict(agg.attrs)
@@ -272,12 +272,13 @@ CURVE_COLUMNS = ("set", "protocol", "rate", "mu", "N", "epsilon", "analysis_mode
                  "by")  # fmt: skip
 
 
-def left_out_counts(df: pd.DataFrame) -> tuple[int, int]:
-    """``(unbalanced frames left out, frames with the binning variable NaN)`` over the curves
-    of an aggregated selection (each curve's group-level counts taken once)."""
-    have = [c for c in ("n_unbalanced", "n_by_nan") if c in df.columns]
+def left_out_counts(df: pd.DataFrame) -> tuple[int, int, int]:
+    """``(unbalanced frames left out, frames with the binning variable NaN, unsheared
+    finite-rate frames 0 in no bin)`` over the curves of an aggregated selection (each
+    curve's group-level counts taken once)."""
+    have = [c for c in ("n_unbalanced", "n_by_nan", "n_unsheared") if c in df.columns]
     if df.empty or not have:
-        return 0, 0
+        return 0, 0, 0
     keys = [c for c in CURVE_COLUMNS if c in df.columns]
     firsts = df.groupby(keys, dropna=False)[have].first()
     # n_unbalanced is per group, the same for every binning variable: count it once per group.
@@ -286,18 +287,22 @@ def left_out_counts(df: pd.DataFrame) -> tuple[int, int]:
         gk = [k for k in keys if k != "by"]
         n_unb = int(df.groupby(gk, dropna=False)["n_unbalanced"].first().sum())
     n_nan = int(firsts["n_by_nan"].sum()) if "n_by_nan" in have else 0
-    return n_unb, n_nan
+    n_unsheared = int(firsts["n_unsheared"].sum()) if "n_unsheared" in have else 0
+    return n_unb, n_nan, n_unsheared
 
 
 def left_out_text(df: pd.DataFrame) -> str:
-    """"k unbalanced frames left out; m frames with Z_mu = NaN in no bin" (empty if none)."""
-    n_unb, n_nan = left_out_counts(df)
+    """"k unbalanced frames left out; m frames with Z_mu = NaN in no bin; n unsheared frames 0
+    in no bin" (empty if none)."""
+    n_unb, n_nan, n_unsheared = left_out_counts(df)
     parts = []
     if n_unb:
         parts.append(f"{n_unb} unbalanced frame{'s' * (n_unb != 1)} left out")
     if n_nan:
         bys = ", ".join(sorted(map(str, df["by"].unique()))) if "by" in df.columns else "x"
         parts.append(f"{n_nan} frame{'s' * (n_nan != 1)} with {bys} = NaN in no bin")
+    if n_unsheared:
+        parts.append(f"{n_unsheared} unsheared frame{'s' * (n_unsheared != 1)} 0 in no bin")
     return "; ".join(parts)
 
 
@@ -346,18 +351,26 @@ def gapped(sub: pd.DataFrame, columns: Sequence[str]) -> dict[str, np.ndarray]:
     return out
 
 
-def plot_binned(ax, sub: pd.DataFrame, label: str, gid: str, **kwargs):
+def plot_binned(ax, sub: pd.DataFrame, label: str, gid: str, *,
+                bounds: tuple[float, float] | None = None, **kwargs):
     """Error-bar curve of one (group, quantity) of an aggregated table, sorted by bin centre.
 
     The bar is the standard error over seeds; bins filled by a single seed have none (NaN)
     and their marker is drawn open (gid ``<gid>|single-seed``). Missing bins break the line
-    (:func:`gapped`). Returns the ErrorbarContainer.
+    (:func:`gapped`). ``bounds`` (lo, hi) clips the bars to a quantity's physical range (P_inf
+    in [0, 1]): a bar never claims a value the quantity cannot take. Returns the
+    ErrorbarContainer.
     """
     style = {"marker": "o", "ms": 3.5, "capsize": 2, "lw": 1.2, "elinewidth": 0.8}
     style.update(kwargs)
     cols = ["bin_center", "mean", "sem"] + (["n_seeds"] if "n_seeds" in sub.columns else [])
     d = gapped(sub, cols)
-    cont = ax.errorbar(d["bin_center"], d["mean"], yerr=d["sem"], label=label, **style)
+    yerr = d["sem"]
+    if bounds is not None:
+        lo, hi = bounds
+        yerr = np.vstack([np.minimum(d["sem"], d["mean"] - lo),
+                          np.minimum(d["sem"], hi - d["mean"])])
+    cont = ax.errorbar(d["bin_center"], d["mean"], yerr=yerr, label=label, **style)
     # Containers carry no gid; tag the data line and the bars so tests can find them.
     cont.lines[0].set_gid(gid)
     for bars in cont.lines[2]:

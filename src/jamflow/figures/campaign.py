@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from matplotlib.lines import Line2D
 
 from jamflow.aggregate import balanced_frames, with_modes
 from jamflow.figures._common import (
@@ -48,7 +49,8 @@ Z_ISO_FRICTIONAL = 3.0
 
 QUANTITY_LABEL = {
     "P_inf": r"$P_\infty$",
-    "shear_stress": r"shear stress $\sigma_{xy}$",
+    # the column is -sxy (positive under positive shear; SI section I's sign of sigma)
+    "shear_stress": r"shear stress $-\sigma_{xy}$",
     "pressure": "$P$",
     "mean_contact_force": "mean contact force",
     "mean_total_force": "mean total force per particle",
@@ -57,6 +59,13 @@ QUANTITY_LABEL = {
     "floppy_per_particle": "floppy modes per particle",
     "n_m": "$n_m$",
 }
+#: Physical range of a fraction-like quantity: error bars are clipped to it, never beyond.
+BOUNDS: dict[str, tuple[float, float]] = {
+    q: (0.0, 1.0) for q in ("P_inf", "P_inf_nr", "largest_cluster_fraction",
+                             "redundant_fraction", "finite_force_fraction")
+}
+#: One marker per curve of a panel (in the legend's order), so overlapping curves stay apart.
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "<", ">")
 BY_LABEL = {"Z_mu": r"$Z_\mu$", "Z_NR": r"$Z_{NR}$", "Z": "$Z$", "strain": r"strain $\gamma$"}
 
 
@@ -133,35 +142,88 @@ def _binned_panel(
     title: str,
     *,
     ylabel: str | None = None,
+    reach=None,
     **cond,
 ) -> pd.DataFrame:
-    """One panel: ``quantity`` against ``by`` for every group in the selection ``cond``."""
+    """One panel: ``quantity`` against ``by`` for every group in the selection ``cond``.
+
+    Each curve has its own marker, the earlier ones drawn larger so that a curve under
+    another still shows its rim; bars of a fraction are clipped to [0, 1] (:data:`BOUNDS`);
+    open markers (one seed in the bin) are named in the legend. ``reach``, an Axes below this
+    one, gets :func:`_reach_strip`: where each curve's bins begin and end.
+    """
     sub = si_epsilon(select(agg, quantity=quantity, by=by, **cond), cond.get("epsilon"))
     ax.set_xlabel(BY_LABEL.get(by, by))
     ax.set_ylabel(ylabel or QUANTITY_LABEL.get(quantity, quantity))
     if sub.empty:
         empty_panel(ax, _selection_text(quantity=quantity, by=by, **cond))
         ax.set_title(f"({letter}) {title}" if letter else title, fontsize=8.5, loc="left")
+        if reach is not None:
+            reach.remove()
         return sub
     keys, labels, parts = _groups(sub)
-    for label, g in zip(labels, parts, strict=True):
-        plot_binned(ax, g, label, gid=f"{quantity}|{label}")
-    ax.legend(fontsize=7.5, frameon=False)
+    n = len(parts)
+    colors = []
+    for i, (label, g) in enumerate(zip(labels, parts, strict=True)):
+        cont = plot_binned(ax, g, label, gid=f"{quantity}|{label}",
+                           marker=MARKERS[i % len(MARKERS)], ms=3.5 + 1.0 * (n - 1 - i),
+                           bounds=BOUNDS.get(quantity))
+        colors.append(cont.lines[0].get_color())
+    if quantity in BOUNDS:
+        fraction_ylim(ax, sub["mean"])
+    handles, names = ax.get_legend_handles_labels()
+    if any(str(line.get_gid()).endswith("|single-seed") for line in ax.lines):
+        handles.append(Line2D([], [], ls="none", marker="o", ms=4, mfc="white", mec="0.3"))
+        names.append("open: one seed in the bin (no bar)")
+    ax.legend(handles, names, fontsize=7.5, frameon=False)
     _panel_title(ax, letter, title, sub)
+    if reach is not None:
+        _reach_strip(reach, ax, labels, parts, colors, by)
     return sub
 
 
-def _zline(ax, z: float, text: str) -> None:
+def _reach_strip(ax_r, ax, labels, parts, colors, by: str) -> None:
+    """Below ``ax``: one bar per curve from its first to its last bin, ending in a marker.
+
+    Curves that lie on top of one another (P_inf = 0 at every rate below the transition)
+    hide where each one ends; this strip shows it, in the curves' order and colours.
+    """
+    for k, (g, color) in enumerate(zip(parts, colors, strict=True)):
+        x = g["bin_center"].to_numpy(float)
+        ax_r.plot([x.min(), x.max()], [k, k], color=color, lw=2.5, solid_capstyle="butt",
+                  gid=f"reach|{labels[k]}")
+        ax_r.plot([x.max()], [k], ls="none", marker=MARKERS[k % len(MARKERS)], ms=5,
+                  color=color)
+    ax_r.set_yticks(range(len(parts)), labels, fontsize=7)
+    ax_r.set_ylim(len(parts) - 0.5, -0.5)
+    ax_r.set_xlabel(ax.get_xlabel())
+    ax.set_xlabel("")
+    ax.tick_params(labelbottom=False)
+    ax_r.set_title(f"{BY_LABEL.get(by, by)} range of each curve's bins", fontsize=7.5,
+                   loc="left")
+
+
+def _zline(ax, z: float, text: str, *axes_below) -> None:
+    """A dotted line at ``z`` with its label beside it (left of the line, inside the axes);
+    the x range is widened to show the line. ``axes_below`` get the line without a label."""
+    lo, hi = ax.get_xlim()
+    if not lo < z < hi:
+        pad = 0.05 * (max(hi, z) - min(lo, z))
+        ax.set_xlim(min(lo, z - pad), max(hi, z + pad))
+    for other in axes_below:
+        other.axvline(z, color="0.5", ls=":", lw=1)
     ax.axvline(z, color="0.5", ls=":", lw=1, gid=f"zline|{z:g}")
-    ax.text(
-        z,
-        0.98,
-        f" {text}",
-        transform=ax.get_xaxis_transform(),
+    ax.annotate(
+        text,
+        xy=(z, 0.98),
+        xycoords=ax.get_xaxis_transform(),
+        xytext=(-3, 0),
+        textcoords="offset points",
         fontsize=7,
-        color="0.4",
+        color="0.35",
         va="top",
-        ha="left",
+        ha="right",
+        bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8},
     )
 
 
@@ -169,13 +231,16 @@ def _zline(ax, z: float, text: str) -> None:
 
 
 def fig2(agg: pd.DataFrame, stem: str | Path, *, mu: float = 1.0, epsilon: float | None = None):
-    """P_inf against Z_mu (binned) for finite-rate runs at friction ``mu``, one curve per rate.
+    """P_inf against Z_mu (binned) for finite-rate runs at friction ``mu``, one curve per rate,
+    with the strip of each curve's Z_mu range below.
 
     ``agg``: aggregated table (see ``jamflow.figures._common.AGG_COLUMNS``).
     """
     agg = check_aggregate(agg)
-    fig = new_figure(5.2, 4.0)
-    ax = fig.add_subplot()
+    fig = new_figure(5.2, 5.0)
+    gs = fig.add_gridspec(2, 1, height_ratios=[4, 1])
+    ax = fig.add_subplot(gs[0])
+    ax_r = fig.add_subplot(gs[1], sharex=ax)
     sub = _binned_panel(
         ax,
         agg,
@@ -183,13 +248,14 @@ def fig2(agg: pd.DataFrame, stem: str | Path, *, mu: float = 1.0, epsilon: float
         "Z_mu",
         None,
         rf"Fig. 2: $P_\infty$ vs $Z_\mu$, finite-rate shear, $\mu = {mu:g}$",
+        reach=ax_r,
         protocol="finite_rate",
         mu=mu,
         epsilon=epsilon,
         analysis_mode="standard",
     )
     if not sub.empty:
-        _zline(ax, Z_ISO_FRICTIONAL, r"$Z_\mu = 3$")
+        _zline(ax, Z_ISO_FRICTIONAL, r"$Z_\mu = 3$", ax_r)
     return save(fig, stem)
 
 
@@ -197,10 +263,14 @@ def fig2(agg: pd.DataFrame, stem: str | Path, *, mu: float = 1.0, epsilon: float
 
 
 def fig3(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float | None = None):
-    """Finite-rate shear at ``mu``: (a) sigma_xy against strain, (b) P_inf against Z_mu."""
+    """Finite-rate shear at ``mu``: (a) the shear stress -sigma_xy against strain, (b) P_inf
+    against Z_mu, with the strip of each curve's Z_mu range below (b)."""
     agg = check_aggregate(agg)
-    fig = new_figure(9.5, 4.0)
-    ax_a, ax_b = fig.subplots(1, 2)
+    fig = new_figure(9.5, 5.0)
+    gs = fig.add_gridspec(2, 2, height_ratios=[4, 1])
+    ax_a = fig.add_subplot(gs[:, 0])
+    ax_b = fig.add_subplot(gs[0, 1])
+    ax_r = fig.add_subplot(gs[1, 1], sharex=ax_b)
     cond = {"protocol": "finite_rate", "mu": mu, "epsilon": epsilon, "analysis_mode": "standard"}
     _binned_panel(
         ax_a,
@@ -208,15 +278,16 @@ def fig3(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float
         "shear_stress",
         "strain",
         "a",
-        rf"$\sigma_{{xy}}$ vs strain, $\mu = {mu:g}$",
-        ylabel=rf"$\sigma_{{xy}}$ ({UNIT_STRESS})",
+        rf"shear stress $-\sigma_{{xy}}$ vs strain, $\mu = {mu:g}$",
+        ylabel=rf"$-\sigma_{{xy}}$ ({UNIT_STRESS})",
         **cond,
     )
     sub = _binned_panel(
-        ax_b, agg, "P_inf", "Z_mu", "b", rf"$P_\infty$ vs $Z_\mu$, $\mu = {mu:g}$", **cond
+        ax_b, agg, "P_inf", "Z_mu", "b", rf"$P_\infty$ vs $Z_\mu$, $\mu = {mu:g}$",
+        reach=ax_r, **cond,
     )
     if not sub.empty:
-        _zline(ax_b, Z_ISO_FRICTIONAL, r"$Z_\mu = 3$")
+        _zline(ax_b, Z_ISO_FRICTIONAL, r"$Z_\mu = 3$", ax_r)
     fig.suptitle(f"Fig. 3: finite-rate shear with mu = {mu:g}", fontsize=10)
     return save(fig, stem)
 
