@@ -3,7 +3,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 CORES ?= 2
 
-.PHONY: setup campaign test docs docs-figures clean
+.PHONY: setup campaign test docs docs-figures docs-tables clean
 
 # Create the virtual environment and install jamflow with LAMMPS, Snakemake and the test tools.
 $(VENV)/.installed: pyproject.toml
@@ -28,10 +28,15 @@ test: setup
 docs: setup
 	$(VENV)/bin/sphinx-build -W --keep-going -q -b html docs docs/_build/html
 
-# Copy the default campaign's figures into docs/figures/ (committed, shown in the README and the docs).
-docs-figures:
-	mkdir -p docs/figures
-	cp results/figures/*.png docs/figures/
+# Redraw every committed figure folder (docs/*/redraw.yaml) from its committed per-frame table.
+docs-figures: setup
+	$(VENV)/bin/jamflow figures redraw $(dir $(wildcard docs/*/redraw.yaml))
+
+# After `make campaign`: store its per-frame table as docs/figures/frames.csv.gz, redraw the
+# folder's figures from it, and copy the two drawn from run files (Fig. 1b, the packing).
+docs-tables: setup
+	$(VENV)/bin/jamflow figures redraw docs/figures --from results/aggregate/frames.csv
+	cp results/figures/fig1b.png results/figures/packing.png docs/figures/
 
 clean:
 	rm -rf results logs .snakemake

@@ -12,6 +12,8 @@ Examples::
     jamflow figures fig1b --run results/IV/quasistatic/rate~0/seed~*/run.h5 --all-frames \\
         --tables results/IV/quasistatic/rate~0/seed~*/eps~*weak~1*/frames.csv --out fig1b
     jamflow figures all --aggregate agg.csv --frames frames.csv --outdir results/figures
+    jamflow figures redraw docs/figures --from results/aggregate/frames.csv
+    jamflow figures redraw docs/showcase
 
 Every figure is written as ``<out>.png`` and ``<out>.pdf``. Tables may be CSV or Parquet and
 several files are concatenated. matplotlib is imported only when a figure is drawn.
@@ -23,7 +25,7 @@ import argparse
 from pathlib import Path
 
 FIGURES = ("fig1b", "fig2", "fig3", "fig4", "fig5", "fig6", "fig6_strain", "relaxation",
-           "diagnostics", "packing", "all")
+           "diagnostics", "packing", "all", "redraw")
 
 
 def _add_agg(p: argparse.ArgumentParser) -> None:
@@ -160,6 +162,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--aggregate", nargs="+", required=True, metavar="CSV")
     p.add_argument("--frames", nargs="+", default=None, metavar="CSV", help="for Fig. 5")
     p.add_argument("--outdir", required=True)
+
+    p = sub.add_parser("redraw", help="a figure folder's figures from its committed per-frame "
+                                      "table (frames.csv.gz) and recipe (redraw.yaml)")
+    p.add_argument("folders", nargs="+", metavar="FOLDER", help="e.g. docs/figures")
+    p.add_argument("--from", dest="source", default=None, metavar="CSV",
+                   help="store this campaign table (results/aggregate/frames.csv) as the "
+                        "folder's frames.csv.gz first (one folder only)")
 
 
 def _load_frame(args):
@@ -384,6 +393,16 @@ def run(args: argparse.Namespace) -> int:
         else:
             result = _labels_for_packing(args, network, labels, mu)
             F.packing_picture(network, result, args.out, title=args.title)
+    elif fig == "redraw":
+        from jamflow.figures.redraw import redraw
+
+        if args.source and len(args.folders) > 1:
+            raise ValueError("redraw --from stores one table: give one folder")
+        for folder in args.folders:
+            written = redraw(folder, args.source)
+            print(f"jamflow figures: redrew {len(written)} figures in {folder}: "
+                  + ", ".join(p.name for p in written))
+        return 0
     elif fig == "all":
         outdir = Path(args.outdir)
         agg = F.read_tables(args.aggregate)
