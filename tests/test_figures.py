@@ -1247,3 +1247,69 @@ def test_single_seed_markers_take_no_colour_from_the_next_curve():
     assert to_rgba(second.lines[0].get_color()) == to_rgba(cycle[1])
     open_a = [ln for ln in ax.lines if ln.get_gid() == "a|single-seed"]
     assert len(open_a) == 1 and to_rgba(open_a[0].get_markeredgecolor()) == to_rgba(cycle[0])
+
+
+# -- issue 28: what each panel must show -------------------------------------------------
+
+
+QS_STRAINS = np.arange(0, 0.2001, 0.01)
+
+
+def qs_run(seed, jam_at, strains=QS_STRAINS, eps=(1e-3, 1e-8)):
+    """A quasi-static set IV run (mu = 0.1) whose pressure turns finite at strain ``jam_at``;
+    n_m is undefined (no non-rattler) before it, and equal at every epsilon."""
+    rows = []
+    for e in eps:
+        for q, g in enumerate(strains):
+            jammed = g >= jam_at - 1e-12
+            rows.append(dict(set="IV", protocol="quasistatic", rate=0.0, seed=seed, mu=0.1,
+                             N=64, epsilon=e, frame=q, strain=g, force_balanced=True,
+                             pressure=1e-3 if jammed else 1e-10,
+                             P_inf=0.9 if jammed else 0.0,
+                             n_m=0.2 if jammed else np.nan, Z_mu=3.2 if jammed else np.nan))
+    return pd.DataFrame(rows)
+
+
+def test_fig5_sample_has_an_unjammed_window():
+    from jamflow.figures.campaign import pick_sample
+
+    runs = pd.concat([qs_run(1, 0.01), qs_run(2, 0.12), qs_run(3, 0.08)], ignore_index=True)
+    # seed 1 jams at 0.01, inside the SI's window; seed 2 is the first unjammed past 0.05
+    set_name, seed, rule = pick_sample(runs)
+    assert (set_name, seed) == ("IV", 2) and "0.12" in rule
+    # no seed unjammed to 0.05: the one that jams last
+    early = pd.concat([qs_run(1, 0.01), qs_run(2, 0.03)], ignore_index=True)
+    assert pick_sample(early)[:2] == ("IV", 2)
+
+
+def test_fig5_identical_epsilon_curves_drawn_once_and_panels_share_strain(tmp_path):
+    runs = pd.concat([qs_run(1, 0.01), qs_run(2, 0.12)], ignore_index=True)
+    fig = F.fig5(runs, tmp_path / "fig5", mu_c=0.1)
+    ax_a, ax_b = fig.axes[0], fig.axes[1]
+    twin_a = next(ax for ax in fig.axes[3:] if ax.bbox.bounds == ax_a.bbox.bounds)
+    # P_inf and n_m are the same at both epsilon here: one curve each, labelled as identical
+    p_lines = [ln for ln in twin_a.lines if str(ln.get_gid()).startswith("P_inf|")]
+    assert len(p_lines) == 1 and "identical" in p_lines[0].get_label()
+    n_lines = [ln for ln in ax_b.lines if str(ln.get_gid()).startswith("n_m|")]
+    assert len(n_lines) == 1
+    # the sample is seed 2, and the caption says why
+    assert "seed 2" in ax_a.get_title(loc="left") and "unjammed to 0.05" in ax_a.get_title(
+        loc="left")
+    # (b) spans (a)'s strain range and marks the 12 frames whose n_m is undefined
+    assert ax_b.get_xlim() == ax_a.get_xlim()
+    undefined = lines_by_gid(ax_b)["n_m-undefined"][0]
+    np.testing.assert_allclose(undefined, np.arange(0, 0.12, 0.01), atol=1e-12)
+    assert "non-rattler" in ax_b.get_ylabel()
+
+
+def test_fig4_axes_share_their_zero_and_count_frames_in_no_bin(agg, tmp_path):
+    counted = agg.assign(n_by_nan=np.where(agg["protocol"] == "quasistatic", 5, 0))
+    fig = F.fig4(counted, tmp_path / "fig4")
+    left = fig.axes[0]
+    twin = next(ax for ax in fig.axes[2:] if ax.bbox.bounds == left.bbox.bounds)
+    (a0, a1), (b0, b1) = left.get_ylim(), twin.get_ylim()
+    assert (0 - a0) / (a1 - a0) == pytest.approx((0 - b0) / (b1 - b0))
+    note = next(t for t in left.texts if t.get_gid() == "frames-in-no-bin")
+    sub = counted[(counted["quantity"] == "largest_cluster_fraction") & (counted["by"] == "Z_mu")
+                  & (counted["protocol"] == "quasistatic") & np.isclose(counted["mu"], 0.1)]
+    assert note.get_text().startswith(f"5 of {int(sub['count'].sum()) + 5} balanced frames")

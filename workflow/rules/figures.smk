@@ -2,8 +2,10 @@
 
 
 rule figure_binned:
+    # Figs. 2-4 from the bins; Fig. 4 also draws every frame's cluster fraction under them
     input:
-        "results/aggregate/binned.csv",
+        binned="results/aggregate/binned.csv",
+        frames="results/aggregate/frames.csv",
     output:
         png=report("results/figures/{fig}.png", category="SI figures"),
         pdf="results/figures/{fig}.pdf",
@@ -11,6 +13,7 @@ rule figure_binned:
         fig="fig2|fig3|fig4",
     params:
         args=figure_args,
+        frames=lambda w, input: f"--frames {input.frames}" if w.fig == "fig4" else "",
         stem=lambda w, output: output.png[: -len(".png")],
     log:
         "logs/figures/{fig}.log",
@@ -21,8 +24,8 @@ rule figure_binned:
     conda:
         "../../envs/jamflow.yaml"
     shell:
-        "jamflow figures {wildcards.fig} --aggregate {input} {params.args}"
-        " --out {params.stem} > {log} 2>&1"
+        "jamflow figures {wildcards.fig} --aggregate {input.binned} {params.args}"
+        " {params.frames} --out {params.stem} > {log} 2>&1"
 
 
 rule figure_fig6:

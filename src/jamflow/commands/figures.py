@@ -64,6 +64,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     p = sub.add_parser("fig4", help="quasi-static: forces and largest cluster vs Z_mu, Z_NR")
     _add_agg(p)
     p.add_argument("--mu", type=float, default=0.1)
+    p.add_argument("--frames", nargs="+", default=None, metavar="CSV",
+                   help="per-frame table(s): draw every frame's cluster fraction under the "
+                        "bin means")
     _add_out(p)
 
     p = sub.add_parser("fig5", help="one quasi-static sample at several epsilon (frames table)")
@@ -321,9 +324,12 @@ def run(args: argparse.Namespace) -> int:
     from jamflow.figures._common import select
 
     fig = args.figure
-    if fig in ("fig2", "fig3", "fig4"):
+    if fig in ("fig2", "fig3"):
         agg = F.read_tables(args.aggregate)
         getattr(F, fig)(agg, args.out, mu=args.mu, epsilon=args.epsilon)
+    elif fig == "fig4":
+        F.fig4(F.read_tables(args.aggregate), args.out, mu=args.mu, epsilon=args.epsilon,
+               frames=F.read_tables(args.frames) if args.frames else None)
     elif fig == "fig6":
         agg = F.read_tables(args.aggregate)
         F.fig6(

@@ -368,8 +368,9 @@ def plot_binned(ax, sub: pd.DataFrame, label: str, gid: str, *,
     yerr = d["sem"]
     if bounds is not None:
         lo, hi = bounds
-        yerr = np.vstack([np.minimum(d["sem"], d["mean"] - lo),
-                          np.minimum(d["sem"], hi - d["mean"])])
+        # (a mean outside the range, which a real fraction never has, keeps its point, no bar)
+        yerr = np.vstack([np.clip(np.minimum(d["sem"], d["mean"] - lo), 0, None),
+                          np.clip(np.minimum(d["sem"], hi - d["mean"]), 0, None)])
     cont = ax.errorbar(d["bin_center"], d["mean"], yerr=yerr, label=label, **style)
     # Containers carry no gid; tag the data line and the bars so tests can find them.
     cont.lines[0].set_gid(gid)

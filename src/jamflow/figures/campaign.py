@@ -299,9 +299,43 @@ _FIG4_RIGHT = ("largest_cluster_fraction", "tab:orange")
 _LINESTYLES = ("-", "--", "-.", ":")
 
 
-def fig4(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float | None = None):
+def _aligned_zero_ylim(ax, twin, values) -> None:
+    """Left y range from 0 up to the data, with its zero at the height of the twin's zero
+    (:func:`fraction_ylim` puts the fraction's 0 a margin above the bottom)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    top = 1.05 * float(v.max()) if v.size and v.max() > 0 else 1.0
+    lo, hi = twin.get_ylim()
+    zero_at = (0.0 - lo) / (hi - lo)  # the twin's zero, as a fraction of the axis height
+    ax.set_ylim(-zero_at / (1.0 - zero_at) * top, top)
+
+
+def _fig4_frame_counts(sub: pd.DataFrame) -> str:
+    """'k of n frames have Z_mu undefined (no non-rattler): in no bin' for one panel."""
+    q = sub[sub["quantity"] == _FIG4_RIGHT[0]]
+    if q.empty:
+        return ""
+    keys = [c for c in ("set", "protocol", "rate", "N", "epsilon") if c in q.columns]
+    per_curve = q.groupby(keys, dropna=False).agg(
+        binned=("count", "sum"), nan=("n_by_nan", "first"), unb=("n_unbalanced", "first"))
+    binned, nan, unb = (int(per_curve[c].sum()) for c in ("binned", "nan", "unb"))
+    if not nan:
+        return ""
+    by = str(q["by"].iloc[0])
+    return (f"{nan} of {binned + nan} balanced frames have no non-rattler\n"
+            f"({by} undefined): in no bin, not drawn")
+
+
+def fig4(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float | None = None,
+         frames: pd.DataFrame | None = None):
     """Quasi-static shear at ``mu``: forces (left axis) and largest rigid cluster / N (right
     axis) against Z_mu (left panel) and Z_NR (right panel), all after removing rattlers.
+
+    The two y axes share their zero. With ``frames`` (the per-frame table) every balanced
+    frame's cluster fraction is drawn as a faint point under the bin means, so a bin that
+    holds jammed and unjammed frames shows both populations instead of their mean alone. The
+    frames with no non-rattler (Z_mu and Z_NR undefined: unjammed) lie in no bin; each panel
+    says how many.
     """
     agg = check_aggregate(agg)
     fig = new_figure(10.0, 4.2)
@@ -328,35 +362,35 @@ def fig4(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float
             for q, color in _FIG4_LEFT:
                 gq = g[g["quantity"] == q]
                 if not gq.empty:
-                    handles.append(
-                        plot_binned(
-                            ax,
-                            gq,
-                            QUANTITY_LABEL[q] + suffix,
-                            gid=f"{q}|{label}",
-                            color=color,
-                            ls=ls,
-                        )
-                    )
+                    handles.append(plot_binned(ax, gq, QUANTITY_LABEL[q] + suffix,
+                                               gid=f"{q}|{label}", color=color, ls=ls))
             q, color = _FIG4_RIGHT
             gq = g[g["quantity"] == q]
             if not gq.empty:
-                handles.append(
-                    plot_binned(
-                        twin,
-                        gq,
-                        QUANTITY_LABEL[q] + suffix,
-                        gid=f"{q}|{label}",
-                        color=color,
-                        ls=ls,
-                        marker="s",
-                    )
-                )
+                handles.append(plot_binned(twin, gq, QUANTITY_LABEL[q] + suffix,
+                                           gid=f"{q}|{label}", color=color, ls=ls,
+                                           marker="s", bounds=BOUNDS[q]))
+        if frames is not None:
+            rows = si_epsilon(balanced_frames(select(with_modes(frames), **cond)), epsilon)
+            if not rows.empty:
+                twin.scatter(rows[by], rows[_FIG4_RIGHT[0]], s=6, color=_FIG4_RIGHT[1],
+                             alpha=0.25, lw=0, zorder=1, gid=f"frames|{_FIG4_RIGHT[0]}")
+                handles.append(Line2D([], [], ls="none", marker="o", ms=3, alpha=0.4,
+                                      color=_FIG4_RIGHT[1], label="one frame's cluster / N"))
+        _aligned_zero_ylim(ax, twin, sub.loc[sub["quantity"] != _FIG4_RIGHT[0], "mean"]
+                           + sub.loc[sub["quantity"] != _FIG4_RIGHT[0], "sem"].fillna(0))
+        # the forces in front of the cluster's faint points
+        ax.set_zorder(twin.get_zorder() + 1)
+        ax.patch.set_visible(False)
         # Z_mu = 3 is the isostatic point at any mu > 0; Z_NR = 3 only when no contact slides
         # (mu -> infinity), which the label says so the line is not read as Z_mu's.
         note = "" if by == "Z_mu" else r" (isostatic only if $n_m = 0$)"
         _zline(ax, Z_ISO_FRICTIONAL, f"{BY_LABEL[by]} = 3{note}")
-        ax.legend(handles=handles, fontsize=7, frameon=False, loc="best")
+        ax.legend(handles=handles, fontsize=7, frameon=False, loc="center left")
+        counts = _fig4_frame_counts(sub)
+        if counts:
+            ax.text(0.98, 0.04, counts, transform=ax.transAxes, ha="right", va="bottom",
+                    fontsize=7, color="0.3", gid="frames-in-no-bin")
         ax.set_title(f"{title}\n{caption(sub)}", fontsize=8.5, loc="left")
     fig.suptitle("Fig. 4: forces and largest rigid cluster after removing rattlers", fontsize=10)
     return save(fig, stem)
@@ -367,6 +401,36 @@ def fig4(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float
 _FIG5_FRAME_COLS = ("pressure", "n_m")
 
 
+#: Fig. 5's sample: the SI's spurious rigidity lies in gamma in [0.05, 0.1], before the jam,
+#: so the default sample is the first seed still unjammed at this strain.
+FIG5_UNJAMMED_UNTIL = 0.05
+
+
+def first_jam(run: pd.DataFrame) -> float:
+    """Strain of the first frame of one run whose pressure is finite (P >= 1e-7; NaN if none)."""
+    r = run.sort_values("strain")
+    jammed = r[pd.to_numeric(r["pressure"], errors="coerce") >= FINITE_FORCE]
+    return float(jammed["strain"].iloc[0]) if len(jammed) else np.nan
+
+
+def pick_sample(sub: pd.DataFrame, unjammed_until: float = FIG5_UNJAMMED_UNTIL
+                ) -> tuple[str, int, str]:
+    """``(set, seed, rule)`` of the sample Fig. 5 draws from the quasi-static rows ``sub``.
+
+    The first (set, seed), in order, whose first jammed frame (P >= 1e-7) comes after strain
+    ``unjammed_until``, so that the sample has the unjammed window in which the SI looks for
+    a spurious transition; failing that, the one that jams last. ``rule`` says which held.
+    """
+    runs = [((str(k[0]), int(k[1])), g) for k, g in sub.groupby(["set", "seed"], sort=True)]
+    jams = [(key, first_jam(g)) for key, g in runs]
+    for key, gc in jams:
+        if not gc <= unjammed_until:  # NaN (never jams) has the window too
+            when = "never jams" if np.isnan(gc) else f"first jams at {gc:.3g}"
+            return (*key, f"first seed unjammed to {unjammed_until:g} ({when})")
+    key, gc = max(jams, key=lambda kg: kg[1])
+    return (*key, f"no seed unjammed to {unjammed_until:g}: the latest jam ({gc:.3g})")
+
+
 def _one_sample(
     frames: pd.DataFrame,
     mu: float,
@@ -374,15 +438,19 @@ def _one_sample(
     set_name: str | None,
     include_unbalanced: bool = False,
 ) -> pd.DataFrame:
-    """Frames of one quasi-static sample at ``mu``: the given (set, seed) or the first one,
-    standard analysis only, without the frames not in force balance unless
-    ``include_unbalanced`` (their number is in ``attrs['n_unbalanced']``)."""
+    """Frames of one quasi-static sample at ``mu``: the given (set, seed) or the one
+    :func:`pick_sample` picks, standard analysis only, without the frames not in force balance
+    unless ``include_unbalanced`` (their number is in ``attrs['n_unbalanced']``; the rule
+    that picked the sample in ``attrs['rule']``)."""
     sub = select(with_modes(frames), protocol="quasistatic", mu=mu, set=set_name, seed=seed,
                  analysis_mode="standard")  # fmt: skip
     if sub.empty:
         return sub
-    first = sub.sort_values(["set", "seed"]).iloc[0]
-    one = select(sub, set=first["set"], seed=int(first["seed"])).copy()
+    if seed is None:
+        set_name, seed, rule = pick_sample(balanced_frames(sub, include_unbalanced))
+    else:
+        set_name, rule = str(sub.sort_values("set").iloc[0]["set"]), "seed given"
+    one = select(sub, set=set_name, seed=int(seed)).copy()
     kept = balanced_frames(one, include_unbalanced)
     left_out = ~one.index.isin(kept.index)
     # A frame left out keeps its strain with NaN values, so the curves break there instead of
@@ -393,7 +461,30 @@ def _one_sample(
     one.loc[left_out, values] = np.nan
     # Count frames, not rows: each frame has one row per epsilon.
     one.attrs["n_unbalanced"] = int(one.loc[left_out, "frame"].nunique())
+    one.attrs["rule"] = rule
     return one
+
+
+def _coinciding(s: pd.DataFrame, column: str, epsilons) -> list[list[float]]:
+    """``epsilons`` grouped by identical ``column`` against strain (NaN equal to NaN), in
+    order: curves that coincide exactly are drawn once, under one label naming them all."""
+    groups: list[tuple[np.ndarray, list[float]]] = []
+    for e in epsilons:
+        y = s[same_value(s["epsilon"], e)].sort_values("strain")[column].to_numpy(float)
+        for ref, members in groups:
+            if ref.shape == y.shape and np.array_equal(ref, y, equal_nan=True):
+                members.append(e)
+                break
+        else:
+            groups.append((y, [e]))
+    return [members for _, members in groups]
+
+
+def _eps_group_label(members: Sequence[float]) -> str:
+    if len(members) == 1:
+        return eps_label(members[0])
+    names = ", ".join(f"${sci(e)}$" for e in members)
+    return rf"$\varepsilon$ = {names} (identical)"
 
 
 def _eps_styles(epsilons: Sequence[float]) -> dict[float, dict]:
@@ -418,6 +509,8 @@ def _fig5_sample_caption(s: pd.DataFrame) -> str:
     n_unb = int(s.attrs.get("n_unbalanced", 0))
     if n_unb:
         text += f" | {n_unb} unbalanced frame{'s' * (n_unb != 1)} left out"
+    if s.attrs.get("rule"):
+        text += f"\nsample: {s.attrs['rule']}"
     return text
 
 
@@ -461,9 +554,14 @@ def _fig5_pressure_panel(ax, s: pd.DataFrame, cluster: str, letter: str, mu: flo
     twin = ax.twinx()
     twin.set_ylabel(f"{QUANTITY_LABEL.get(cluster, cluster)} (rigid-cluster fraction)")
     fraction_ylim(twin, s[cluster])
-    for e in eps_show:
+    for members in _coinciding(s, cluster, eps_show):
+        e = members[0]
         g = s[same_value(s["epsilon"], e)].sort_values("strain")
-        twin.plot(g["strain"], g[cluster], label=eps_label(e), gid=f"{cluster}|{e:g}", **styles[e])
+        twin.plot(g["strain"], g[cluster], label=_eps_group_label(members),
+                  gid=f"{cluster}|{e:g}", **styles[e])
+    # P and its P <= 0 markers in front of the cluster curves
+    ax.set_zorder(twin.get_zorder() + 1)
+    ax.patch.set_visible(False)
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = twin.get_legend_handles_labels()
     # Below the panel: P and the cluster fraction share the plot, and a legend inside hides one.
@@ -503,7 +601,7 @@ def fig5(
     _fig5_pressure_panel(ax_a, sa, cluster, "a", mu_a, epsilons)
 
     ax_b.set_xlabel(r"strain $\gamma$")
-    ax_b.set_ylabel("$n_m$ (mobilized contacts per particle)")
+    ax_b.set_ylabel("$n_m$ (mobilized contacts per non-rattler)")
     title_b = f"(b) n_m vs strain, mu = {mu_a:g}"
     if sa.empty:
         empty_panel(ax_b, f"no quasi-static frames with mu = {mu_a:g}")
@@ -515,9 +613,20 @@ def fig5(
             if epsilons is None or same_value(epsilons, e).any()
         ]
         styles = _eps_styles(eps_show)
-        for e in eps_show:
+        for members in _coinciding(sa, "n_m", eps_show):
+            e = members[0]
             g = sa[same_value(sa["epsilon"], e)].sort_values("strain")
-            ax_b.plot(g["strain"], g["n_m"], label=eps_label(e), gid=f"n_m|{e:g}", **styles[e])
+            ax_b.plot(g["strain"], g["n_m"], label=_eps_group_label(members), gid=f"n_m|{e:g}",
+                      **styles[e])
+        # n_m is per non-rattler: undefined where every particle is a rattler (unjammed)
+        g = sa[same_value(sa["epsilon"], eps_show[0])]
+        undefined = g[g["n_m"].isna() & g["pressure"].notna()]["strain"].to_numpy(float)
+        if undefined.size:
+            ax_b.plot(undefined, np.zeros(undefined.size), ls="none", marker="|", ms=8,
+                      color="0.45", transform=ax_b.get_xaxis_transform(), clip_on=False,
+                      label=f"no non-rattler: $n_m$ undefined ({undefined.size} frames)",
+                      gid="n_m-undefined")
+        ax_b.set_xlim(ax_a.get_xlim())
         ax_b.legend(fontsize=7, frameon=False)
         ax_b.set_title(f"{title_b}\n{_fig5_sample_caption(sa)}", fontsize=8.5, loc="left")
 

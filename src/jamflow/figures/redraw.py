@@ -45,7 +45,7 @@ RECIPE = "redraw.yaml"
 _DRAWN_FROM: dict[str, tuple[Callable, str]] = {
     "fig2": (fig2, "agg"),
     "fig3": (fig3, "agg"),
-    "fig4": (fig4, "agg"),
+    "fig4": (fig4, "both"),
     "fig6": (fig6, "both"),
     "fig5": (fig5, "frames"),
     "fig6_strain": (fig6_strain, "frames"),
