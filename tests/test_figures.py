@@ -1313,3 +1313,41 @@ def test_fig4_axes_share_their_zero_and_count_frames_in_no_bin(agg, tmp_path):
     sub = counted[(counted["quantity"] == "largest_cluster_fraction") & (counted["by"] == "Z_mu")
                   & (counted["protocol"] == "quasistatic") & np.isclose(counted["mu"], 0.1)]
     assert note.get_text().startswith(f"5 of {int(sub['count'].sum()) + 5} balanced frames")
+
+
+def test_set_colours_are_one_per_set_everywhere():
+    from jamflow.figures._common import SET_COLORS, set_color
+
+    assert set_color("F0_82") == SET_COLORS["F0_82"]
+    # a user's set: the same colour from its name alone, in any figure or session
+    assert set_color("mine") == set_color("mine")
+    assert len({set_color(s) for s in ("F0", "F0_82", "F0_80")}) == 3
+
+
+def test_inset_goes_to_the_emptiest_corner():
+    from matplotlib.figure import Figure
+
+    from jamflow.figures._common import emptiest_corner
+
+    ax = Figure().add_subplot()
+    ax.set_xlim(0, 1), ax.set_ylim(0, 1)
+    # points crowd the upper right and the lower left: the inset goes to the lower right
+    rng = np.random.default_rng(1)
+    x = np.r_[rng.uniform(0.6, 1.0, 50), rng.uniform(0, 0.4, 50), [0.2]]
+    y = np.r_[rng.uniform(0.6, 1.0, 50), rng.uniform(0, 0.4, 50), [0.7]]
+    x0, y0, w, h = emptiest_corner(ax, x, y)
+    assert x0 > 0.5 and y0 < 0.1
+
+
+def test_running_mean_of_the_seeds_by_hand():
+    from jamflow.figures.fig6 import RUNNING_FRAMES, running_mean
+
+    assert RUNNING_FRAMES == 5
+    rows = pd.DataFrame({"strain": np.repeat(np.arange(7) * 0.01, 2),
+                         "seed": np.tile([1, 2], 7),
+                         "Z_mu": np.r_[[[k, k + 2] for k in range(7)]].ravel().astype(float)})
+    x, y = running_mean(rows, "Z_mu")
+    # the seeds' mean is k + 1 at strain 0.01 k; a centred window of 5 keeps a line a line
+    np.testing.assert_allclose(x, np.arange(7) * 0.01)
+    np.testing.assert_allclose(y[2:5], [3.0, 4.0, 5.0])
+    assert y[0] == pytest.approx((1 + 2 + 3) / 3)  # three frames at the start

@@ -308,6 +308,37 @@ def left_out_text(df: pd.DataFrame) -> str:
 
 # -- drawing -----------------------------------------------------------------------------
 
+#: One colour per parameter set (campaign entry), the same in every figure and at every size.
+SET_COLORS = {"I": "tab:blue", "II": "tab:purple", "III": "tab:red", "IV": "tab:cyan",
+              "F0": "tab:blue", "F0_82": "tab:green", "F0_80": "tab:orange"}
+_OTHER_COLORS = ("tab:brown", "tab:pink", "tab:olive", "tab:gray", "gold", "navy")
+
+
+def set_color(name) -> str:
+    """The colour of set ``name``: :data:`SET_COLORS`, else one picked from the set's name
+    alone (a stable hash), so a user's set keeps its colour from figure to figure."""
+    name = str(name)
+    if name in SET_COLORS:
+        return SET_COLORS[name]
+    return _OTHER_COLORS[sum(name.encode()) % len(_OTHER_COLORS)]
+
+
+def emptiest_corner(ax, x, y, size=(0.45, 0.42), margin=0.03) -> list[float]:
+    """``[x0, y0, w, h]`` (axes fraction) of the corner of ``ax`` that covers the fewest of the
+    data points (x, y): where an inset hides nothing, or the least."""
+    w, h = size
+    pts = ax.transAxes.inverted().transform(
+        ax.transData.transform(np.c_[np.asarray(x, float), np.asarray(y, float)]))
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    corners = [[1 - margin - w, 1 - margin - h - 0.08], [margin, 1 - margin - h - 0.08],
+               [1 - margin - w, margin], [margin, margin]]
+    def covered(c):
+        return int(((pts[:, 0] > c[0]) & (pts[:, 0] < c[0] + w)
+                    & (pts[:, 1] > c[1]) & (pts[:, 1] < c[1] + h)).sum())
+    best = min(corners, key=covered)
+    return [best[0], best[1], w, h]
+
+
 
 def new_figure(width: float, height: float) -> Figure:
     """A Figure on an Agg canvas (independent of the pyplot backend)."""

@@ -23,15 +23,16 @@ from jamflow.figures._common import (
     caption,
     check_aggregate,
     check_frames,
+    emptiest_corner,
     empty_panel,
     new_figure,
     plot_binned,
     save,
     select,
+    set_color,
 )
 from jamflow.figures.campaign import (
     BY_LABEL,
-    GROUP_COLS,
     _groups,
     _selection_text,
     _zline,
@@ -45,7 +46,6 @@ _FIG6_Q = (
     ("floppy_per_particle", "s", "--"),
 )
 PSEUDO_MODE = "pseudo_frictional"
-PALETTE = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 
 
 def fig6_panels(mu_a: float = 0.0, mu_b: float = 1.0) -> list[dict]:
@@ -134,8 +134,12 @@ def window_text(rows: pd.DataFrame, by: str, z_iso: float) -> str:
         return f"{head}: no frame"
     n_both = int(win["n_both"].sum())
     below, above = int(win["n_both_below"].sum()), int(win["n_both_above"].sum())
+    z = pd.to_numeric(rows[by], errors="coerce")
+    in_below = int(((z > lo) & (z < z_iso)).sum())
+    in_above = int(((z >= z_iso) & (z < hi)).sum())
     return (f"{head}: {n_both} of {n_win} frames have redundant bonds and floppy modes\n"
-            f"at once ({below} below {z_iso:g}, {above} above)")
+            f"at once ({below} of {in_below} frames below {z_iso:g}, {above} of {in_above} "
+            "above)")
 
 
 def _mobilization_text(rows: pd.DataFrame) -> str:
@@ -151,24 +155,20 @@ def _mobilization_text(rows: pd.DataFrame) -> str:
             f"(balanced at mu = 1: {n_bal})")
 
 
-def _curve_key(key: tuple) -> tuple:
-    """A group key of :data:`GROUP_COLS` that compares equal between the aggregated and the
-    per-frame table (the same set, N, epsilon, protocol and rate read back as other types; a
-    missing epsilon, NaN, which equals nothing, becomes None)."""
-    d = dict(zip(GROUP_COLS, key, strict=True))
-    eps = float(d["epsilon"])
-    return (str(d["set"]), int(d["N"]), round(eps, 15) if math.isfinite(eps) else None,
-            str(d["protocol"]), float(d["rate"]))
-
-
 #: y range of the zoom on the frames near isostaticity (redundant fraction and floppy modes
 #: per non-rattler there are a few per cent)
 ZOOM_Y = (-0.003, 0.08)
 
 
-def _zoom_inset(ax, z_iso: float):
-    """An inset of ``ax`` on the window of ``window_text`` around ``z_iso``."""
-    inset = ax.inset_axes([0.52, 0.36, 0.45, 0.44])  # below the isostatic line's label
+def _zoom_inset(ax, z_iso: float, rows: pd.DataFrame, by: str):
+    """An inset of ``ax`` on the window of ``window_text`` around ``z_iso``, in the corner
+    that hides the fewest of the frames ``rows`` drawn under it."""
+    x = pd.to_numeric(rows[by], errors="coerce").to_numpy(float) if len(rows) else []
+    ys = [pd.to_numeric(rows[q], errors="coerce").to_numpy(float) for q, _, _ in _FIG6_Q]
+    xs = np.concatenate([x] * len(ys)) if len(rows) else np.zeros(0)
+    ax.autoscale_view()
+    inset = ax.inset_axes(emptiest_corner(ax, xs, np.concatenate(ys) if len(rows)
+                                          else np.zeros(0)))
     inset.set_xlim(z_iso - ISOSTATIC_HALF_WIDTH, z_iso + ISOSTATIC_HALF_WIDTH)
     inset.set_ylim(*ZOOM_Y)
     inset.axvline(z_iso, color="0.5", ls=":", lw=1)
@@ -246,7 +246,6 @@ def fig6(
             ax.set_title(title, fontsize=8.5, loc="left")
             continue
         keys, labels, parts = _groups(sub)
-        colors = {_curve_key(key): PALETTE[k % len(PALETTE)] for k, key in enumerate(keys)}
         lines = [caption(sub)]
         if panel["cond"]["analysis_mode"] == PSEUDO_MODE:
             gaps = sorted({float(g) for g in sub["contact_gap"] if np.isfinite(g)})
@@ -256,11 +255,11 @@ def fig6(
         if selected is not None:
             rows = selected[panel["letter"]]
             fkeys, flabels, fparts = _groups(rows) if len(rows) else ([], [], [])
-            zoom = _zoom_inset(ax, z_iso)
             for key, label, g in zip(fkeys, flabels, fparts, strict=True):
-                color = colors.get(_curve_key(key), "0.4")
-                _frame_points(ax, g, by, color, label)
-                _frame_points(zoom, g, by, color, label, tag="zoom|")
+                _frame_points(ax, g, by, set_color(key[0]), label)
+            zoom = _zoom_inset(ax, z_iso, rows, by)
+            for key, label, g in zip(fkeys, flabels, fparts, strict=True):
+                _frame_points(zoom, g, by, set_color(key[0]), label, tag="zoom|")
             lines.append(window_text(rows, by, z_iso))
             absent = sorted(set(rows["set"].astype(str)) - set(sub["set"].astype(str)))
             if absent:
@@ -274,9 +273,10 @@ def fig6(
                 gq = g[g["quantity"] == q]
                 if gq.empty:
                     continue
-                name = "redundant" if q == "redundant_fraction" else "floppy/particle"
+                name = ("redundant" if q == "redundant_fraction"
+                        else "floppy per non-rattler")
                 plot_binned(ax, gq, f"{name}, {label}", gid=f"{q}|{label}",
-                            color=colors[_curve_key(key)], marker=marker, ls=ls,
+                            color=set_color(key[0]), marker=marker, ls=ls,
                             mfc="none" if q == "floppy_per_particle" else None, zorder=3)
         _zline(ax, z_iso, f"isostatic {BY_LABEL[by]} = {z_iso:g}")
         n_entries = sum(len(g["quantity"].unique()) for g in parts)
@@ -297,6 +297,21 @@ def fig6(
     return save(fig, stem)
 
 
+#: Frames of fig6_strain's running mean (centred window over the strain steps).
+RUNNING_FRAMES = 5
+
+
+def running_mean(rows: pd.DataFrame, column: str) -> tuple[np.ndarray, np.ndarray]:
+    """``(strain, mean)``: ``column`` averaged over the seeds at each strain, then over a
+    centred window of :data:`RUNNING_FRAMES` strains (fewer at the ends; NaN frames skipped)."""
+    if rows.empty:
+        return np.zeros(0), np.zeros(0)
+    per_strain = (rows.assign(_v=pd.to_numeric(rows[column], errors="coerce"))
+                  .groupby("strain")["_v"].mean().sort_index())
+    smooth = per_strain.rolling(RUNNING_FRAMES, center=True, min_periods=1).mean()
+    return smooth.index.to_numpy(float), smooth.to_numpy(float)
+
+
 def _phi_label(rows: pd.DataFrame, set_name: str) -> str:
     phi = rows["phi"].dropna().unique() if "phi" in rows.columns else []
     return f"set {set_name}" + (f", phi = {float(phi[0]):g}" if len(phi) == 1 else "")
@@ -308,7 +323,8 @@ def fig6_strain(frames: pd.DataFrame, stem: str | Path, *, mu: float = 0.0,
     pseudo-frictional Z_mu (top; line at 3) and P_inf (middle) of the force-free frames, for
     pseudo_mu = inf and 1, and the real pressure P of every frame (bottom, log axis; line at
     the finite-force threshold 1e-7, below which a frame is a pseudo-frictional input). One
-    line per seed."""
+    Thin lines are the seeds; the bold line is their mean at each strain, smoothed over
+    :data:`RUNNING_FRAMES` frames, so the trend shows apart from the frame-to-frame swings."""
     check_frames(frames, ("pressure",))
     frames = with_modes(frames)
     runs = select(frames, protocol="quasistatic", mu=mu)
@@ -333,13 +349,14 @@ def fig6_strain(frames: pd.DataFrame, stem: str | Path, *, mu: float = 0.0,
         ax_z, ax_p, ax_f = axes[:, col]
         for pm, style in styles.items():
             part = select(pseudo, pseudo_mu=pm)
-            for k, (seed, g) in enumerate(part.groupby("seed", sort=True)):
-                g = g.sort_values("strain")
-                lab = f"pseudo mu = {pm:g}" if k == 0 else None
-                ax_z.plot(g["strain"], g["Z_mu"], lw=0.9, alpha=0.8, label=lab,
-                          gid=f"Z_mu|{name}|{pm:g}|{seed}", **style)
-                ax_p.plot(g["strain"], g["P_inf"], lw=0.9, alpha=0.8, label=lab,
-                          gid=f"P_inf|{name}|{pm:g}|{seed}", **style)
+            for ax, q in ((ax_z, "Z_mu"), (ax_p, "P_inf")):
+                for seed, g in part.groupby("seed", sort=True):
+                    g = g.sort_values("strain")
+                    ax.plot(g["strain"], g[q], lw=0.6, alpha=0.35,
+                            gid=f"{q}|{name}|{pm:g}|{seed}", **style)
+                x, y = running_mean(part, q)
+                ax.plot(x, y, lw=2.0, label=f"pseudo mu = {pm:g}: mean of seeds, "
+                        f"{RUNNING_FRAMES} frames", gid=f"{q}|{name}|{pm:g}|mean", **style)
         for seed, g in std.groupby("seed", sort=True):
             g = g.sort_values("strain")
             p = pd.to_numeric(g["pressure"], errors="coerce").to_numpy(float)
@@ -351,7 +368,8 @@ def fig6_strain(frames: pd.DataFrame, stem: str | Path, *, mu: float = 0.0,
         n_free = int((pd.to_numeric(std["pressure"], errors="coerce") < FINITE_FORCE).sum())
         gaps = sorted({float(g) for g in pseudo["contact_gap"] if np.isfinite(g)})
         gap_text = ", ".join(f"{g:g}" for g in gaps) if gaps else "listed contacts"
-        ax_z.set_title(f"{_phi_label(rows, name)}\n{caption(std if len(std) else rows)}\n"
+        # the header names the rows drawn above (the pseudo-frictional ones, at their epsilon)
+        ax_z.set_title(f"{_phi_label(rows, name)}\n{caption(pseudo if len(pseudo) else rows)}\n"
                        f"{n_free} of {len(std)} frames force-free; gap < {gap_text} sigma",
                        fontsize=8, loc="left")
         ax_f.set_xlabel(r"strain $\gamma$")
@@ -363,5 +381,6 @@ def fig6_strain(frames: pd.DataFrame, stem: str | Path, *, mu: float = 0.0,
             ax_z.legend(fontsize=7, frameon=False)
         ax_p.set_ylim(-0.03, 1.03)
     fig.suptitle("Fig. 6, against strain: frictionless quasi-static shear, its force-free "
-                 "frames analysed as frictional (ref. [9]); one line per seed", fontsize=10)
+                 "frames analysed as frictional (ref. [9]); thin lines: seeds, bold: their "
+                 "running mean", fontsize=10)
     return save(fig, stem)
