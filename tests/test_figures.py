@@ -507,8 +507,14 @@ def test_fig1b_plots_every_two_contact_force(tmp_path):
     assert ax.get_yscale() == "log"
     title = ax.get_title(loc="left")
     assert "N = 13" in title
-    assert "theta < theta_min: 1 particle (1 with a finite force)" in title
-    assert "theta >= theta_min: 1 particle (0 with a finite force)" in title
+    assert r"$\theta < \theta_{min}$: 1 particle (1 with a finite force)" in title
+    assert r"$\theta \geq \theta_{min}$: 1 particle (0 with a finite force)" in title
+    # the zoom holds the same points and shows theta from below theta_min to pi
+    zoom = fig.axes[1]
+    zcoll = {c.get_gid(): c.get_offsets() for c in zoom.collections}
+    np.testing.assert_allclose(zcoll["zoom|fn-above"], coll["fn-above"])
+    lo, hi = zoom.get_xlim()
+    assert lo < F.theta_min(0.1) and hi >= np.pi
 
 
 # -- packing picture ---------------------------------------------------------------------
@@ -1045,8 +1051,8 @@ def test_fig1b_holds_both_populations_pooled_over_frames(tmp_path):
                                above[np.lexsort(above.T)])  # fmt: skip
     title = ax.get_title(loc="left")
     assert "pooled over 2 frames" in title
-    assert "theta < theta_min: 2 particles (0 with a finite force)" in title
-    assert "theta >= theta_min: 2 particles (2 with a finite force)" in title
+    assert r"$\theta < \theta_{min}$: 2 particles (0 with a finite force)" in title
+    assert r"$\theta \geq \theta_{min}$: 2 particles (2 with a finite force)" in title
     # the 1e-7 line separates them
     assert coll["fn-below"][:, 1].max() < 1e-7 < coll["fn-above"][:, 1].min()
     np.testing.assert_allclose(lines_by_gid(ax)["finite-force"][1], [1e-7, 1e-7])

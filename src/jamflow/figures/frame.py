@@ -117,70 +117,62 @@ def fig1b(
     below = theta < tmin
     finite = np.any(fn >= FINITE_FORCE, axis=1)
 
-    fig = new_figure(5.6, 4.6)
-    ax = fig.add_subplot()
+    fig = new_figure(8.6, 4.6)
+    ax, zoom = fig.subplots(1, 2, sharey=True, gridspec_kw={"width_ratios": [3, 2]})
     ax.set_xlabel(r"angle between the two contacts $\theta$ (rad)")
     ax.set_ylabel(rf"normal force $|f_n|$ ({UNIT_FORCE})")
-    head = title or f"Fig. 1b: two-contact particles, mu = {mu:g}"
+    head = title or rf"Fig. 1b: two-contact particles, $\mu = {mu:g}$"
     where = pooled or (frame_caption(nets[0]) if len(nets) == 1 else f"{len(nets)} frames")
     def particles(n: int) -> str:
         return f"{n} particle{'s' * (n != 1)}"
 
     counts = (
-        f"theta < theta_min: {particles(int(below.sum()))} ({int((below & finite).sum())} with a "
-        f"finite force)\ntheta >= theta_min: {particles(int((~below).sum()))} "
-        f"({int((~below & finite).sum())} with a finite force); finite = |f_n| >= 1e-7"
+        rf"$\theta < \theta_{{min}}$: {particles(int(below.sum()))} "
+        f"({int((below & finite).sum())} with a finite force)\n"
+        rf"$\theta \geq \theta_{{min}}$: {particles(int((~below).sum()))} "
+        f"({int((~below & finite).sum())} with a finite force); finite: "
+        rf"$|f_n| \geq {sci(FINITE_FORCE)}$"
     )
     ax.set_title(f"{head}\n{where}\n{counts}", fontsize=8, loc="left")
     if theta.size == 0:
+        zoom.remove()
         empty_panel(ax, "no particle has exactly two contacts in these frames")
         return save(fig, stem)
     x = np.repeat(theta, 2)
     y = fn.reshape(-1)
     side = np.repeat(below, 2)
     pos = y > 0
-    for mask, color, gid, text in (
-        (pos & side, "tab:red", "fn-below", r"$\theta < \theta_{min}$"),
-        (pos & ~side, "tab:blue", "fn-above", r"$\theta \geq \theta_{min}$"),
-    ):
-        if mask.any():
-            ax.scatter(x[mask], y[mask], s=9, c=color, alpha=0.7, lw=0, gid=gid,
-                       label=rf"$|f_n|$, {text} ({int(mask.sum())} contacts)")  # fmt: skip
-    if np.any(~pos):
-        floor = y[pos].min() / 10.0 if np.any(pos) else FINITE_FORCE * 1e-3
-        ax.scatter(
-            x[~pos],
-            np.full((~pos).sum(), floor),
-            s=14,
-            marker="v",
-            facecolors="none",
-            edgecolors="0.3",
-            label=rf"$f_n = 0$ (drawn at ${sci(floor)}$)",
-            gid="fn-zero",
-        )
+    floor = y[pos].min() / 10.0 if np.any(pos) else FINITE_FORCE * 1e-3
+    for panel in (ax, zoom):
+        tag = "" if panel is ax else "zoom|"
+        for mask, color, gid, text in (
+            (pos & side, "tab:red", "fn-below", r"$\theta < \theta_{min}$"),
+            (pos & ~side, "tab:blue", "fn-above", r"$\theta \geq \theta_{min}$"),
+        ):
+            if mask.any():
+                panel.scatter(x[mask], y[mask], s=9, c=color, alpha=0.7, lw=0, gid=tag + gid,
+                              label=rf"$|f_n|$, {text} ({int(mask.sum())} contacts)")
+        if np.any(~pos):
+            panel.scatter(x[~pos], np.full((~pos).sum(), floor), s=14, marker="v",
+                          facecolors="none", edgecolors="0.3",
+                          label=rf"$f_n = 0$ (drawn at ${sci(floor)}$)", gid=tag + "fn-zero")
+        panel.axvline(tmin, color="k", ls="--", lw=1, gid=tag + "theta_min",
+                      label=rf"$\theta_{{min}} = \pi - 2\arctan\mu = {tmin:.3f}$")
+        panel.axhline(FINITE_FORCE, color="0.5", ls=":", lw=1, gid=tag + "finite-force",
+                      label=rf"finite-force threshold ${sci(FINITE_FORCE)}$")
     ax.set_yscale("log")
-    ax.axvline(
-        tmin,
-        color="k",
-        ls="--",
-        lw=1,
-        label=rf"$\theta_{{min}} = \pi - 2\arctan\mu = {tmin:.3f}$",
-        gid="theta_min",
-    )
-    ax.axhline(
-        FINITE_FORCE,
-        color="0.5",
-        ls=":",
-        lw=1,
-        label=rf"finite-force threshold ${sci(FINITE_FORCE)}$",
-        gid="finite-force",
-    )
     ax.set_xlim(-0.05, np.pi + 0.05)  # a margin so that points at 0 and pi stay visible
     ax.set_xticks(
         [0, np.pi / 4, np.pi / 2, 3 * np.pi / 4, np.pi],
         ["0", r"$\pi/4$", r"$\pi/2$", r"$3\pi/4$", r"$\pi$"],
     )
     ax.legend(fontsize=7, frameon=True, framealpha=0.85, loc="best")
+    # the zoom: theta from a little below theta_min to pi, where the populations meet
+    lo = max(0.0, min(tmin - 0.5 * (np.pi - tmin), np.pi - 0.05))
+    zoom.set_xlim(lo, np.pi + 0.02 * (np.pi - lo))
+    zoom.set_xlabel(r"$\theta$ (rad), zoom near $\theta_{min}$")
+    zoom.set_title(rf"zoom: $\theta \geq {lo:.3f}$", fontsize=8, loc="left")
+    zoom.set_gid("zoom")
     return save(fig, stem)
 
 
