@@ -1111,6 +1111,18 @@ def test_relaxation_figure_one_curve_per_run(tmp_path):
     # old tables without the columns: the panels say so
     fig = F.relaxation(campaign_frames(), tmp_path / "relax0")
     assert all(has_no_data_text(ax) for ax in fig.axes)
+    # two sets: a row of panels each, every run in its own set's row and colour
+    from jamflow.figures._common import set_color
+
+    two = pd.concat([fr, fr.assign(set="II")], ignore_index=True)
+    fig = F.relaxation(two, tmp_path / "relax2")
+    assert len(fig.axes) == 4
+    for ax, name in ((fig.axes[0], "II"), (fig.axes[2], "IV")):
+        runs = [ln for ln in ax.lines if str(ln.get_gid()).startswith("relax_steps|")
+                and not str(ln.get_gid()).endswith("unbalanced")]
+        assert {ln.get_gid() for ln in runs} == {f"relax_steps|{name} seed {s}"
+                                                 for s in (1, 2, 3)}
+        assert {ln.get_color() for ln in runs} == {set_color(name)}
 
 
 def test_fig1b_pooled_caption_names_the_frames():

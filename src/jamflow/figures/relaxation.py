@@ -22,6 +22,7 @@ from jamflow.figures._common import (
     new_figure,
     same_value,
     save,
+    set_color,
 )
 
 CITATION = (
@@ -47,50 +48,58 @@ def one_row_per_frame(frames: pd.DataFrame) -> pd.DataFrame:
 
 
 def relaxation(frames: pd.DataFrame, stem: str | Path, *, log: bool = True):
-    """Relaxation steps (left) and time (right) per quasi-static strain step against strain
-    (frame 0, the relaxed prepared packing, left out), one curve per run (gid
-    ``"<column>|<set> seed <seed>"``). Frames flagged ``force_balanced = False`` are drawn as
-    red crosses (gid ``"<column>|unbalanced"``): their relaxation did not reach the tolerance.
-    A panel whose column is absent says so.
+    """Relaxation steps (left column) and time (right column) per quasi-static strain step
+    against strain (frame 0, the relaxed prepared packing, left out): one row of panels per
+    set, one line per seed in the set's colour (gid ``"<column>|<set> seed <seed>"``), so that
+    no set's runs hide another's. Frames flagged ``force_balanced = False`` are red crosses
+    (gid ``"<column>|unbalanced"``): their relaxation did not reach the tolerance. A panel
+    whose column is absent says so.
     """
     check_frames(frames)
-    fig = new_figure(11.0, 4.4)
-    axes = fig.subplots(1, 2)
     df = one_row_per_frame(frames)
-    for ax, (col, label) in zip(axes, RELAX_COLUMNS, strict=True):
-        ax.set_xlabel(r"strain $\gamma$")
-        ax.set_ylabel(label)
-        if df.empty:
-            empty_panel(ax, "no quasi-static frames in the table")
-            continue
-        if col not in df.columns or df[col].isna().all():
-            empty_panel(ax, f"the per-frame table has no {col!r} values")
-            continue
-        runs = df.groupby(list(RUN_KEY), sort=True)
-        # One colour per set, one line style per seed: runs of a set read as one family.
-        set_colour = {name: f"C{k % 10}" for k, name in enumerate(sorted(df["set"].unique()))}
-        styles = ("-", "--", ":", "-.")
-        for k, (key, g) in enumerate(runs):
-            set_name, _, _, seed = key
-            y = pd.to_numeric(g[col], errors="coerce").to_numpy(float)
-            name = f"{set_name} seed {int(seed)}"
-            ax.plot(g["strain"], np.where(y > 0, y, np.nan) if log else y, marker=".", ms=4,
-                    lw=1.0, ls=styles[k % len(styles)], label=name, gid=f"{col}|{name}",
-                    color=set_colour[set_name])  # fmt: skip
-        bad = unbalanced_mask(df)
-        if bad.any():
-            ax.plot(df.loc[bad, "strain"], pd.to_numeric(df.loc[bad, col], errors="coerce"),
-                    "x", color="tab:red", ms=6, gid=f"{col}|unbalanced",
-                    label=f"not force balanced ({int(bad.sum())})")  # fmt: skip
-        if log and (pd.to_numeric(df[col], errors="coerce") > 0).any():
-            ax.set_yscale("log")
-        ax.legend(fontsize=7, frameon=False, ncols=2 if runs.ngroups > 6 else 1)
+    sets = sorted(map(str, df["set"].unique())) if not df.empty else []
+    nrows = max(1, len(sets))
+    fig = new_figure(11.0, 1.0 + 2.3 * nrows)
+    axes = np.asarray(fig.subplots(nrows, 2, squeeze=False, sharex=True))
+    styles = ("-", "--", ":", "-.")
+    for row, ax_pair in enumerate(axes):
+        name = sets[row] if sets else None
+        rows = df[df["set"].astype(str) == name] if name is not None else df
+        for ax, (col, label) in zip(ax_pair, RELAX_COLUMNS, strict=True):
+            ax.set_ylabel(label.replace(" per strain step", "\nper strain step"), fontsize=8)
+            if row == nrows - 1:
+                ax.set_xlabel(r"strain $\gamma$")
+            if rows.empty:
+                empty_panel(ax, "no quasi-static frames in the table")
+                continue
+            if col not in rows.columns or rows[col].isna().all():
+                empty_panel(ax, f"the per-frame table has no {col!r} values")
+                continue
+            for k, (key, g) in enumerate(rows.groupby(list(RUN_KEY), sort=True)):
+                seed = int(key[3])
+                y = pd.to_numeric(g[col], errors="coerce").to_numpy(float)
+                run_name = f"{name} seed {seed}"
+                ax.plot(g["strain"], np.where(y > 0, y, np.nan) if log else y, marker=".",
+                        ms=3, lw=0.9, ls=styles[k % len(styles)], label=f"seed {seed}",
+                        gid=f"{col}|{run_name}", color=set_color(name))
+            bad = unbalanced_mask(rows)
+            if bad.any():
+                ax.plot(rows.loc[bad, "strain"],
+                        pd.to_numeric(rows.loc[bad, col], errors="coerce"), "x",
+                        color="tab:red", ms=6, gid=f"{col}|unbalanced",
+                        label=f"not force balanced ({int(bad.sum())})")
+            if log and (pd.to_numeric(rows[col], errors="coerce") > 0).any():
+                ax.set_yscale("log")
+            if col == RELAX_COLUMNS[0][0]:
+                ax.legend(fontsize=6.5, frameon=False, ncols=2, loc="upper right")
+                n = int(rows["N"].iloc[0])
+                ax.set_title(f"set {name} (N = {n})", fontsize=8.5, loc="left")
     n_runs = 0 if df.empty else df.groupby(list(RUN_KEY)).ngroups
-    sets = ", ".join(sorted(map(str, df["set"].unique()))) if not df.empty else "-"
     ns = ", ".join(str(int(n)) for n in sorted(df["N"].unique())) if not df.empty else "-"
     fig.suptitle(
         "Relaxation per quasi-static strain step (beyond the SI; frame 0 left out)\n"
-        f"set {sets} | N = {ns} | {n_runs} run{'s' * (n_runs != 1)} | {CITATION}",
+        f"set {', '.join(sets) or '-'} | N = {ns} | {n_runs} run{'s' * (n_runs != 1)} | "
+        f"{CITATION}",
         fontsize=9,
     )
     return save(fig, stem)
