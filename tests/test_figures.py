@@ -624,8 +624,10 @@ def test_packing_picture_colours_and_geometry(tmp_path):
     assert as_keys(start[:5], start[:5] + net.branch[:5]) <= mob_drawn
     assert c < sum(len(v) for v in segs.values()) < 9 * c
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert legend[0] == "largest rigid cluster (12)" and legend[-1] == "rattlers (6)"
+    assert legend[0] == "largest rigid cluster (12)" and legend[3] == "rattlers (6)"
     assert legend[1] == "other rigid clusters (2)" and legend[2] == "in no rigid cluster (9)"
+    # the contacts' styles are in the legend too, the mobilized ones counted (5 by hand)
+    assert legend[-1] == "mobilized contact (5)"
 
 
 def test_packing_images_cover_a_sheared_cell(tmp_path):

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.collections import EllipseCollection, LineCollection
 from matplotlib.colors import to_rgba
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon
 
 from jamflow.figures._common import UNIT_FORCE, empty_panel, new_figure, save, sci
@@ -378,6 +379,14 @@ def packing_picture(
         Patch(fc=COLOR_FLOPPY, ec="0.2", label=f"in no rigid cluster ({n_floppy})"),
         Patch(fc=COLOR_RATTLER, ec="0.2", label=f"rattlers ({int(rattler.sum())})"),
     ]
+    if draw_contacts and network.n_contacts:
+        n_mob = int(np.sum(mob))
+        legend += [
+            Line2D([], [], color="darkred", lw=lw, label="contact in the largest cluster"),
+            Line2D([], [], color="0.25", lw=0.6 * lw, label="other contact"),
+            Line2D([], [], color="tab:orange", lw=lw, ls="--",
+                   label=f"mobilized contact ({n_mob})"),
+        ]
     ax.legend(
         handles=legend, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False
     )
