@@ -20,17 +20,20 @@ pattern of MDAnalysis' ``AnalysisBase`` and collects the rows into a pandas Data
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from jamflow.mobilization import default_epsilon, mobilized_contacts
+from jamflow import _frame
+from jamflow.mobilization import default_epsilon
 from jamflow.network import FINITE_FORCE, ContactNetwork
-from jamflow.percolation import cluster_percolation
-from jamflow.rattlers import check_rattler_rule, find_rattlers
-from jamflow.rigidity import PebbleGameResult, check_kl, pebble_game
-from jamflow.stress import pressure, stress_tensor
+from jamflow.percolation import _windings_local
+from jamflow.rattlers import _remove_rattlers, check_rattler_rule, min_contact_angle
+from jamflow.rigidity import PebbleGameResult, check_kl, pebble_game, pebble_game_local
+from jamflow.rigidity._locality import spatial_order
+from jamflow.stress import kinetic_stress, pressure
 
 #: contact criteria of :meth:`jamflow.network.ContactNetwork.contact_mask`
 CONTACT_RULES = ("geometric", "force", "gap")
@@ -171,23 +174,90 @@ def _ro(a):
     return a
 
 
-def analyze_frame(network: ContactNetwork, params: AnalysisParams) -> FrameResult:
-    """Run the rigidity analysis of one frame. See the module docstring for the steps."""
-    n = network.n_particles
-    counted = network.contact_mask(params.contacts)
-    rattler, kept = find_rattlers(network, params.mu, counted, params.rattler_rule)
-    nonrattler = ~rattler
-    n_nr = int(nonrattler.sum())
-    n_counted = int(counted.sum())
-    n_kept = int(kept.sum())
+def _lap(timings: dict | None, stage: str, t0: float) -> float:
+    if timings is None:
+        return t0
+    t = time.process_time()
+    timings[stage] = timings.get(stage, 0.0) + (t - t0)
+    return t
 
-    mobilized = np.zeros(network.n_contacts, dtype=bool)
+
+def analyze_frame(network: ContactNetwork, params: AnalysisParams,
+                  timings: dict | None = None) -> FrameResult:
+    """Run the rigidity analysis of one frame. See the module docstring for the steps.
+
+    Every stage runs in one locality order of the frame (:mod:`jamflow._frame`: particles
+    along a path through space, contacts by their lower end); the per-particle and
+    per-contact results are mapped back to the network's numbering. ``timings``, a dict,
+    receives the CPU seconds of each stage (``benchmarks/bench_frame.py``).
+    """
+    t = time.process_time() if timings is not None else 0.0
+    n = network.n_particles
+    m = network.n_contacts
+    box = network.box
+    rule = CONTACT_RULES.index(params.contacts)
+    max_gap = 0.0
+    if params.contacts == "gap":
+        if "contact_gap" not in network.meta:
+            network.contact_mask("gap")  # raises its error
+        max_gap = float(network.meta["contact_gap"])
+
+    # -- one locality order for the whole frame
+    pts, bad = _frame.wrapped_cell_points(network.positions, box.Lx, box.Ly, box.xy)
+    if bad >= 0:
+        raise ValueError(f"positions[{bad}] = {network.positions[bad].tolist()} is not finite")
+    rank = spatial_order(pts, n)
+    del pts
+    t = _lap(timings, "order", t)
+    # -- geometry, once, in the caller's contact order; then the contacts in local order
     if params.frictional:
-        mobilized = kept & mobilized_contacts(
-            network, params.mu, params.resolved_epsilon, params.weak_as_sliding,
-            params.weak_threshold,
-        )
-    n_mob = int(mobilized.sum())
+        sliding_ratio = params.mu - params.resolved_epsilon
+        weak = params.weak_threshold if params.weak_as_sliding else -1.0
+    else:
+        sliding_ratio, weak = math.inf, -1.0
+    radii_l = np.empty(n)
+    radii_l[rank] = network.radii
+    perm, li, lj, flags, sx, sy, net, fmag, sbb = _frame.local_contacts(
+        rank, radii_l, network.i, network.j, network.fn, network.ft, network.branch,
+        network.shift, rule, max_gap, params.finite_force, sliding_ratio, weak,
+        _frame._RADIX_BITS)
+    counted_l = (flags & _frame.COUNTED).astype(bool)
+    t = _lap(timings, "geometry", t)
+
+    # -- rattlers, in local order
+    frictionless = not params.frictional
+    rattler_l, kept_l = _remove_rattlers(
+        n, li, lj, perm, network.branch, counted_l, 3 if frictionless else 2,
+        0.0 if frictionless else min_contact_angle(params.mu),
+        not frictionless and params.rattler_rule == "angle",
+    )
+    n_nr = n - int(rattler_l.sum())
+    n_counted = int(counted_l.sum())
+    t = _lap(timings, "rattlers", t)
+
+    # -- mobilization (mobilization.mobilized_contacts: the sliding flag of a kept contact)
+    if params.frictional:
+        mob_l = (flags & _frame.SLIDING).astype(bool)
+        mob_l &= kept_l
+    else:
+        mob_l = np.zeros(m, dtype=bool)
+    del flags
+    n_mob = int(mob_l.sum())
+    t = _lap(timings, "mobilization", t)
+
+    # -- the graph of non-rattlers and the game, vertices in local order (the game's own)
+    nr_index, tu, tv, gi, gj, gsx, gsy = _frame.build_graph(
+        rattler_l, kept_l, mob_l, li, lj, sx, sy, params.frictional)
+    n_kept = int(gi.size)
+    del li, lj, sx, sy
+    t = _lap(timings, "graph", t)
+    k, l = params.kl
+    if 1 <= l <= k:
+        game = pebble_game_local(n_nr, tu, tv, k, l)
+    else:  # l = 0: the plain game
+        game = pebble_game(n_nr, np.stack([tu, tv], axis=1), k, l)
+    del tu, tv
+    t = _lap(timings, "game", t)
 
     z_all = 2.0 * n_counted / n if n else 0.0
     # per-non-rattler numbers of a frame without non-rattlers are undefined: NaN, not 0 (a 0
@@ -195,43 +265,43 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams) -> FrameResul
     z_nr = 2.0 * n_kept / n_nr if n_nr else math.nan
     n_m = n_mob / n_nr if n_nr else math.nan
 
-    # graph of non-rattlers; vertices renumbered so floppy modes count only non-rattlers
-    new_index = np.full(n, -1, dtype=np.int64)
-    new_index[nonrattler] = np.arange(n_nr)
-    kept_idx = np.flatnonzero(kept)
-    gi = new_index[network.i[kept_idx]]
-    gj = new_index[network.j[kept_idx]]
-    pairs = np.stack([gi, gj], axis=1)
-    if params.frictional:
-        # sticking contact: two constraints (normal and tangential) -> a double edge
-        multiplicity = np.where(mobilized[kept_idx], 1, 2)
-        edges = np.repeat(pairs, multiplicity, axis=0)
-    else:
-        edges = pairs
-    k, l = params.kl
-    # positions only order the game's work (cache locality); its results do not depend on them
-    game = pebble_game(n_nr, edges, k, l, positions=network.positions[nonrattler])
-
+    # -- clusters, numbered as the game in caller order numbers them (smallest particle first)
     labels_nr = np.asarray(game.vertex_cluster)
-    vertex_cluster = np.full(n, -1, dtype=np.int64)
-    vertex_cluster[nonrattler] = labels_nr
-    sizes = np.asarray(game.cluster_sizes)
-    largest = int(np.argmax(sizes)) if sizes.size else -1
-    largest_size = int(sizes[largest]) if sizes.size else 0
+    vertex_cluster, to_caller = _frame.caller_cluster_labels(
+        rank, nr_index, labels_nr, game.n_clusters)
+    sizes = np.bincount(labels_nr[labels_nr >= 0], minlength=game.n_clusters)
+    sizes_caller = np.zeros_like(sizes)
+    sizes_caller[to_caller] = sizes
+    largest = int(np.argmax(sizes_caller)) if sizes.size else -1
+    largest_size = int(sizes_caller[largest]) if sizes.size else 0
+    t = _lap(timings, "clusters", t)
 
     spans_x = spans_y = percolating = False
     if largest >= 0:
-        perc = cluster_percolation(
-            n_nr, gi, gj, network.shift[kept_idx], labels_nr, game.n_clusters
-        )
-        spans_x = bool(perc.spans_x[largest])
-        spans_y = bool(perc.spans_y[largest])
-        percolating = bool(perc.spans_both[largest])
+        largest_local = int(np.flatnonzero(to_caller == largest)[0])
+        psx, psy, pboth = _windings_local(n_nr, gi, gj, gsx, gsy, labels_nr,
+                                          game.n_clusters, largest_local)
+        spans_x = bool(psx[largest_local])
+        spans_y = bool(psy[largest_local])
+        percolating = bool(pboth[largest_local])
+    del gi, gj, gsx, gsy
+    t = _lap(timings, "percolation", t)
 
-    sigma = stress_tensor(network, shear_rate=params.shear_rate)
-    fmag = network.force_magnitude
-    kept_f = fmag[kept]
-    net = np.linalg.norm(network.net_contact_force(), axis=1)[nonrattler]
+    # -- stress (stress.stress_tensor) and force statistics
+    area = box.area
+    sigma = -sbb / area
+    if network.masses is not None and network.velocities is not None:
+        sigma = sigma + kinetic_stress(network, params.shear_rate)
+    mean_total = _frame.net_force_mean(net, rattler_l)
+    del net
+    t = _lap(timings, "stress_forces", t)
+
+    # -- back to the caller's numbering
+    rattler = rattler_l[rank]
+    counted, kept, mobilized = _frame.contacts_to_caller(perm, counted_l, kept_l, mob_l)
+    n_kf, sum_kf, n_finite = _frame.kept_force_stats(kept, fmag, params.finite_force)
+    t = _lap(timings, "map_back", t)
+
     n_bonds = game.n_edges
     n_floppy = game.n_floppy_modes if n_nr else 0
     row = dict(
@@ -271,15 +341,14 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams) -> FrameResul
         # the stress that resists a positive shear (d xy/dt > 0) is positive: -sxy in the
         # compression-positive (LAMMPS pressure tensor) convention of sigma
         shear_stress=-float(sigma[0, 1]),
-        mean_contact_force=float(kept_f.mean()) if kept_f.size else math.nan,
-        mean_total_force=float(net.mean()) if net.size else math.nan,
+        mean_contact_force=sum_kf / n_kf if n_kf else math.nan,
+        mean_total_force=float(mean_total),
         # over the contacts between non-rattlers, as mean_contact_force: the share of the
         # network the rigidity analysis sees that carries finite forces (rattlers' contacts,
         # force-free in a balanced frame, would dilute it)
-        finite_force_fraction=(
-            float((kept_f >= params.finite_force).mean()) if kept_f.size else math.nan
-        ),
+        finite_force_fraction=n_finite / n_kf if n_kf else math.nan,
     )
+    _lap(timings, "row", t)
     return FrameResult(
         row=row,
         rattler=_ro(rattler),

@@ -330,9 +330,12 @@ class ContactNetwork:
     def net_contact_force(self) -> np.ndarray:
         """Sum of contact forces on every particle, (N, 2)."""
         f = self.force_on_i
-        total = np.zeros((self.n_particles, 2))
-        np.add.at(total, self.i, f)
-        np.add.at(total, self.j, -f)
+        n = self.n_particles
+        # bincount, not np.add.at (several times slower); i's terms and j's are summed apart
+        total = np.empty((n, 2))
+        for a in range(2):
+            total[:, a] = (np.bincount(self.i, weights=f[:, a], minlength=n)
+                           - np.bincount(self.j, weights=f[:, a], minlength=n))
         return total
 
     @property

@@ -86,6 +86,90 @@ def _windings(n, ci, cj, sx, sy, label, n_clusters):
     return spans_x, spans_y, rank2
 
 
+@njit(cache=True, inline="always")
+def _find(parent, ox, oy, v):
+    """Root of v and the image of v relative to it; path halving keeps the offsets exact
+    (each node's offset is relative to its parent)."""
+    tx = 0
+    ty = 0
+    while parent[v] != v:
+        p = parent[v]
+        g = parent[p]
+        if g != p:
+            # point v at its grandparent: its offset becomes the sum of the two
+            ox[v] += ox[p]
+            oy[v] += oy[p]
+            parent[v] = g
+        tx += ox[v]
+        ty += oy[v]
+        v = parent[v]
+    return v, tx, ty
+
+
+@njit(cache=True)
+def _windings_local(n, ci, cj, sx, sy, label, n_clusters, only=-1):
+    """The flags of :func:`_windings` from one pass over the contacts in their given order
+    (with ``only >= 0``, of that cluster alone: the others' flags stay False).
+
+    A union-find whose nodes keep their lattice image relative to their parent replaces the
+    breadth-first walk: an edge between two trees joins them (fixing the image of one root
+    relative to the other), an edge within a tree closes a cycle whose winding is ``img[i] +
+    shift - img[j]``. The windings of the non-tree edges of any spanning forest generate the
+    same lattice, so the flags are those of the walk. With the contacts in the frame's locality
+    order (``analyze_frame``) every access stays near the previous one; the walk's
+    breadth-first front instead spreads over the whole cluster.
+    """
+    parent = np.arange(n)
+    size = np.ones(n, np.int64)
+    ox = np.zeros(n, np.int64)  # image of a node minus the image of its parent
+    oy = np.zeros(n, np.int64)
+    w0x = np.zeros(n_clusters, np.int64)
+    w0y = np.zeros(n_clusters, np.int64)
+    has_w0 = np.zeros(n_clusters, np.bool_)
+    spans_x = np.zeros(n_clusters, np.bool_)
+    spans_y = np.zeros(n_clusters, np.bool_)
+    rank2 = np.zeros(n_clusters, np.bool_)
+    for c in range(ci.size):
+        a = ci[c]
+        b = cj[c]
+        cl = label[a]
+        if cl < 0 or label[b] != cl or (only >= 0 and cl != only):
+            continue
+        ra, ax, ay = _find(parent, ox, oy, a)
+        rb, bx, by = _find(parent, ox, oy, b)
+        # image of b reached through this contact: img[a] + shift
+        tx = ax + sx[c]
+        ty = ay + sy[c]
+        if ra != rb:
+            # make img[b] = img[a] + shift: offset of rb relative to ra is tx - bx
+            if size[ra] < size[rb]:
+                parent[ra] = rb
+                ox[ra] = bx - tx
+                oy[ra] = by - ty
+                size[rb] += size[ra]
+            else:
+                parent[rb] = ra
+                ox[rb] = tx - bx
+                oy[rb] = ty - by
+                size[ra] += size[rb]
+            continue
+        wx = tx - bx
+        wy = ty - by
+        if wx == 0 and wy == 0:
+            continue
+        if wx != 0:
+            spans_x[cl] = True
+        if wy != 0:
+            spans_y[cl] = True
+        if not has_w0[cl]:
+            has_w0[cl] = True
+            w0x[cl] = wx
+            w0y[cl] = wy
+        elif w0x[cl] * wy - w0y[cl] * wx != 0:
+            rank2[cl] = True
+    return spans_x, spans_y, rank2
+
+
 @dataclass(frozen=True)
 class ClusterPercolation:
     """Per-cluster spanning flags, each (C,) bool: wraps along a, along b, and in both."""

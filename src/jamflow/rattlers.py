@@ -51,8 +51,14 @@ def min_contact_angle(mu: float) -> float:
 
 
 @njit(cache=True)
-def _remove_rattlers(n, ci, cj, bx, by, counted, min_contacts, theta_min, check_angle):
+def _remove_rattlers(n, ci, cj, perm, branch, counted, min_contacts, theta_min, check_angle):
+    """Rattlers and kept contacts. Contact ``c`` joins ``ci[c]`` and ``cj[c]``; its branch
+    vector is ``branch[perm[c]]`` (``perm`` empty: ``branch[c]``), so a frame renumbered into
+    local order (``analyze_frame``) reads the caller's branch array for the few two-contact
+    angle tests instead of carrying a permuted copy. The result is the largest set of
+    particles that passes the rule (removal only lowers degrees), the same in any order."""
     m = ci.size
+    permuted = perm.size > 0
     off, inc = incidence(n, ci, cj, counted)
     deg = off[1:] - off[:-1]
     alive = counted.copy()
@@ -81,12 +87,13 @@ def _remove_rattlers(n, ci, cj, bx, by, counted, min_contacts, theta_min, check_
                 if not alive[c]:
                     continue
                 sgn = 1.0 if ci[c] == v else -1.0
+                row = perm[c] if permuted else c
                 if found == 0:
-                    ux = sgn * bx[c]
-                    uy = sgn * by[c]
+                    ux = sgn * branch[row, 0]
+                    uy = sgn * branch[row, 1]
                 else:
-                    wx = sgn * bx[c]
-                    wy = sgn * by[c]
+                    wx = sgn * branch[row, 0]
+                    wy = sgn * branch[row, 1]
                 found += 1
             cosang = (ux * wx + uy * wy) / np.sqrt((ux * ux + uy * uy) * (wx * wx + wy * wy))
             cosang = min(1.0, max(-1.0, cosang))
@@ -140,8 +147,8 @@ def find_rattlers(network: ContactNetwork, mu: float, counted: np.ndarray | None
         network.n_particles,
         np.ascontiguousarray(network.i),
         np.ascontiguousarray(network.j),
-        np.ascontiguousarray(network.branch[:, 0]),
-        np.ascontiguousarray(network.branch[:, 1]),
+        np.zeros(0, np.int32),
+        np.ascontiguousarray(network.branch),
         counted,
         3 if frictionless else 2,
         0.0 if frictionless else min_contact_angle(mu),

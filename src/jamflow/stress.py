@@ -42,13 +42,29 @@ def stress_tensor(network: ContactNetwork, kinetic: bool = True, shear_rate: flo
     area = network.box.area
     contact = -np.einsum("ca,cb->ab", network.branch, network.force_on_i) / area
     if kinetic and network.masses is not None and network.velocities is not None:
-        v = network.velocities
-        if shear_rate:
-            if ylo is None:
-                ylo = float(network.meta.get("origin", (0.0, 0.0))[1])
-            v = v - streaming_velocity(network.positions, shear_rate, ylo)
-        contact = contact + np.einsum("i,ia,ib->ab", network.masses, v, v) / area
+        contact = contact + kinetic_stress(network, shear_rate, ylo)
     return contact
+
+
+def kinetic_stress(network: ContactNetwork, shear_rate: float = 0.0, ylo: float | None = None
+                   ) -> np.ndarray:
+    """The kinetic term ``(1/V) sum_i m_i v_ia v_ib`` of :func:`stress_tensor`, (2, 2), with
+    peculiar velocities (the streaming profile at ``shear_rate`` taken off). Needs masses and
+    velocities."""
+    v = network.velocities
+    if shear_rate:
+        if ylo is None:
+            ylo = float(network.meta.get("origin", (0.0, 0.0))[1])
+        v = v - streaming_velocity(network.positions, shear_rate, ylo)
+    m = network.masses
+    # elementwise products and pairwise sums, not einsum's generic loop nor BLAS dot (which
+    # may start threads): sequential passes over (N,)
+    vx = v[:, 0]
+    vy = v[:, 1]
+    mvx = m * vx
+    xy = float(np.sum(mvx * vy))
+    k = np.array([[float(np.sum(mvx * vx)), xy], [xy, float(np.sum(m * vy * vy))]])
+    return k / network.box.area
 
 
 def pressure(sigma: np.ndarray) -> float:

@@ -442,6 +442,9 @@ def save_network_npz(path: str | Path, network: ContactNetwork, result=None) -> 
         "branch": network.branch,
         "shift": network.shift,
     }
+    for key in ("masses", "velocities"):  # the kinetic stress (read back by load_network_npz)
+        if getattr(network, key) is not None:
+            arrays[key] = getattr(network, key)
     for key in _META_KEYS:
         if key in network.meta:
             arrays[f"meta_{key}"] = np.array(network.meta[key])

@@ -32,7 +32,7 @@ import numpy as np
 
 from jamflow.rigidity import _contracted, _locality, _pebble_core
 
-__all__ = ["PebbleGameResult", "pebble_game", "check_kl"]
+__all__ = ["PebbleGameResult", "pebble_game", "pebble_game_local", "check_kl"]
 
 
 def check_kl(k: int, l: int) -> tuple[int, int]:
@@ -270,6 +270,23 @@ def pebble_game(
         )
     if bad >= 0:
         raise ValueError(f"edge {bad} = {edges[bad].tolist()} is a self-loop")
+    return _play(n, tu, tv, k, l, contracted, rank)
+
+
+def pebble_game_local(n_vertices: int, tu: np.ndarray, tv: np.ndarray, k: int, l: int
+                      ) -> PebbleGameResult:
+    """:func:`pebble_game` (contracted, ``1 <= l <= k``) on edges already checked and in local
+    numbers: ``tu, tv`` (E,) int32 with ``0 <= tu, tv < n_vertices`` and no self-loops, the
+    vertex numbers themselves the order of work (``positions=None``). ``analyze_frame`` builds
+    its graph this way, in the frame's locality order, and skips the conversion pass."""
+    k, l = check_kl(k, l)
+    if not 1 <= l <= k:
+        raise ValueError(f"pebble_game_local needs 1 <= l <= k, got ({k}, {l})")
+    return _play(int(n_vertices), np.ascontiguousarray(tu, np.int32),
+                 np.ascontiguousarray(tv, np.int32), k, l, True, np.zeros(0, np.int32))
+
+
+def _play(n, tu, tv, k, l, contracted, rank) -> PebbleGameResult:
     m = tu.size
     region = independent = None
     if contracted:

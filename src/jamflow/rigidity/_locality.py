@@ -129,6 +129,15 @@ def edges_in_local_order(n, tu, tv, radix_bits):
     random and, at N = 10^6, costs half as much as the game itself.
     """
     m = tu.size
+    # edges that arrive sorted (analyze_frame sorts the whole frame's contacts once) are
+    # returned as they are: the stable sort would not move them
+    in_order = True
+    for e in range(1, m):
+        if min(tu[e], tv[e]) < min(tu[e - 1], tv[e - 1]):
+            in_order = False
+            break
+    if in_order:
+        return tu, tv  # the game only reads them
     bits = 1
     while (1 << bits) < n:
         bits += 1
