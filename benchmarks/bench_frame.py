@@ -42,12 +42,13 @@ from jamflow.analysis import AnalysisParams, analyze_frame
 from jamflow.network import ContactNetwork
 
 DATA = Path(__file__).resolve().parent / "data"
-#: the stored frames and the analysis each gets: (file, mu, label)
-FRAMES = [
-    ("frame_II_mu1.npz", "set II (mu = 1) just above gamma_c"),
-    ("frame_IV_mu01_gc.npz", "set IV (mu = 0.1) at gamma_c, many sliding contacts"),
-    ("frame_IV_deep.npz", "set IV (mu = 0.1) deep jam, phi = 0.86"),
-]
+#: the stored frames (benchmarks/data), what they are and the analysis options they get
+FRAMES = {
+    "frame_II_mu1.npz": ("set II (mu = 1) above gamma_c", {}),
+    "frame_IV_gc.npz": ("set IV (mu = 0.1) at gamma_c, weak contacts sliding",
+                        {"weak_as_sliding": True}),
+    "frame_IV_deep.npz": ("set IV (mu = 0.1, phi = 0.86), deep jam", {}),
+}
 CHECKED = ("Z", "Z_NR", "n_m", "Z_mu", "rattler_fraction", "P_inf")
 STAGES = ("order", "geometry", "rattlers", "mobilization", "graph", "game", "clusters",
           "percolation", "stress_forces", "map_back", "row")
@@ -140,15 +141,16 @@ def slope(ns, ts):
     return float(np.polyfit(x, y, 1)[0]) if len(ns) > 1 else math.nan
 
 
-def params_for(net: ContactNetwork) -> AnalysisParams:
-    return AnalysisParams(mu=float(net.meta["mu"]))
+def params_for(name: str, net: ContactNetwork) -> AnalysisParams:
+    """The analysis of a stored frame: its mu, the options of :data:`FRAMES`."""
+    return AnalysisParams(mu=float(net.meta["mu"]), **FRAMES.get(name, ("", {}))[1])
 
 
 def memory_child(path: str, k: int, seed: int) -> None:
     """Tile, reset the peak-RSS counter, analyse once, print the figures as JSON."""
     net = load_frame(Path(path))
     big = tile(net, k, True, np.random.default_rng(seed))
-    params = params_for(net)
+    params = params_for(Path(path).name, net)
     analyze_frame(tile(net, 1, True, np.random.default_rng(seed)), params)  # load kernels
 
     def status(key):
@@ -187,7 +189,7 @@ def extract(args) -> int:
                                      net.ft, branch=net.branch, shift=net.shift,
                                      masses=net.masses, velocities=net.velocities, meta=meta)
     save_network_npz(args.out, net)
-    row = analyze_frame(net, params_for(net)).row
+    row = analyze_frame(net, params_for(args.out.name, net)).row
     print(f"{args.out}: frame {q} of {args.extract}, N = {net.n_particles}, strain "
           f"{meta['strain']:.4f}: " + ", ".join(f"{k} {v:.4g}" for k, v in checked(row).items()))
     return 0
@@ -216,19 +218,19 @@ def main(argv=None) -> int:
         return 0
     if args.extract:
         return extract(args)
-    paths = args.frames or [DATA / name for name, _ in FRAMES]
-    labels = dict(FRAMES)
+    paths = args.frames or [DATA / name for name in FRAMES if (DATA / name).exists()]
     rng = np.random.default_rng(args.seed)
     failed = False
     print(f"CPU seconds, one core (cpu {args.cpu}), best of {args.repeat}; "
           f"load average at start {os.getloadavg()[0]:.1f}")
     for path in paths:
         net = load_frame(path)
-        params = params_for(net)
+        params = params_for(path.name, net)
         ref = analyze_frame(net, params).row  # also compiles / loads the kernels
         want = checked(ref)
-        print(f"\n## {path.name}: {labels.get(path.name, '')}")
+        print(f"\n## {path.name}: {FRAMES.get(path.name, ('',))[0]}")
         print(f"N = {net.n_particles}, contacts {net.n_contacts}, mu = {params.mu}, "
+              f"weak_as_sliding = {params.weak_as_sliding}, "
               f"strain {net.meta.get('strain', float('nan')):.4f}: "
               + ", ".join(f"{k} {v:.6g}" for k, v in want.items()))
         sizes = {False: [], True: []}

@@ -1,13 +1,14 @@
 """Percolation of rigid clusters in a sheared periodic box, by winding numbers (SI section IV).
 
-Walk each cluster breadth-first through its contacts, giving every particle the lattice image
+Walk each cluster through its contacts (a spanning forest; :func:`_windings_local` grows it by
+union-find, one pass over the contacts), giving every particle the lattice image
 (an integer pair, in units of the box vectors ``a = (Lx, 0)`` and ``b = (xy, Ly)``) in which the
 walk reaches it. Each contact that closes a cycle with a different image, ``w = img[i] + shift
 - img[j] != 0``, is a cycle that winds around the torus by ``w``. A cluster spans x (y) when
 some winding has a non-zero a (b) component, and spans both directions when its windings have
 rank 2. This is exactly the SI's count of copies among 3 x 3 images (9: no winding, 3: rank 1,
-1: rank 2) but costs O(E). Because the image shifts are expressed in box vectors, a tilted box
-needs no special care: the shift of a contact follows the tilt.
+1: rank 2) but costs O(E alpha(N)). Because the image shifts are expressed in box vectors, a
+tilted box needs no special care: the shift of a contact follows the tilt.
 """
 
 from __future__ import annotations
@@ -16,74 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-
-from jamflow._graph import incidence
-
-
-@njit(cache=True)
-def _windings(n, ci, cj, sx, sy, label, n_clusters):
-    m = ci.size
-    inside = np.empty(m, np.bool_)
-    for c in range(m):
-        inside[c] = label[ci[c]] >= 0 and label[ci[c]] == label[cj[c]]
-    off, inc = incidence(n, ci, cj, inside)
-    seen = np.zeros(n, np.bool_)
-    ix = np.zeros(n, np.int64)
-    iy = np.zeros(n, np.int64)
-    # per cluster: first non-zero winding (w0) and whether an independent one was found
-    w0x = np.zeros(n_clusters, np.int64)
-    w0y = np.zeros(n_clusters, np.int64)
-    has_w0 = np.zeros(n_clusters, np.bool_)
-    spans_x = np.zeros(n_clusters, np.bool_)
-    spans_y = np.zeros(n_clusters, np.bool_)
-    rank2 = np.zeros(n_clusters, np.bool_)
-    queue = np.empty(n, np.int64)
-    for root in range(n):
-        if label[root] < 0 or seen[root]:
-            continue
-        cl = label[root]
-        seen[root] = True
-        ix[root] = 0
-        iy[root] = 0
-        queue[0] = root
-        qh = 0
-        qt = 1
-        while qh < qt:
-            v = queue[qh]
-            qh += 1
-            for p in range(off[v], off[v + 1]):
-                c = inc[p]
-                # image of the far end, seen from v
-                if ci[c] == v:
-                    u = cj[c]
-                    tx = ix[v] + sx[c]
-                    ty = iy[v] + sy[c]
-                else:
-                    u = ci[c]
-                    tx = ix[v] - sx[c]
-                    ty = iy[v] - sy[c]
-                if not seen[u]:
-                    seen[u] = True
-                    ix[u] = tx
-                    iy[u] = ty
-                    queue[qt] = u
-                    qt += 1
-                    continue
-                wx = tx - ix[u]
-                wy = ty - iy[u]
-                if wx == 0 and wy == 0:
-                    continue
-                if wx != 0:
-                    spans_x[cl] = True
-                if wy != 0:
-                    spans_y[cl] = True
-                if not has_w0[cl]:
-                    has_w0[cl] = True
-                    w0x[cl] = wx
-                    w0y[cl] = wy
-                elif w0x[cl] * wy - w0y[cl] * wx != 0:
-                    rank2[cl] = True
-    return spans_x, spans_y, rank2
 
 
 @njit(cache=True, inline="always")
@@ -108,16 +41,17 @@ def _find(parent, ox, oy, v):
 
 @njit(cache=True)
 def _windings_local(n, ci, cj, sx, sy, label, n_clusters, only=-1):
-    """The flags of :func:`_windings` from one pass over the contacts in their given order
+    """Per-cluster (spans_x, spans_y, rank 2) from one pass over the contacts in their order
     (with ``only >= 0``, of that cluster alone: the others' flags stay False).
 
     A union-find whose nodes keep their lattice image relative to their parent replaces the
     breadth-first walk: an edge between two trees joins them (fixing the image of one root
     relative to the other), an edge within a tree closes a cycle whose winding is ``img[i] +
     shift - img[j]``. The windings of the non-tree edges of any spanning forest generate the
-    same lattice, so the flags are those of the walk. With the contacts in the frame's locality
-    order (``analyze_frame``) every access stays near the previous one; the walk's
-    breadth-first front instead spreads over the whole cluster.
+    same lattice, so the flags are those of the breadth-first walk of the module docstring
+    (``tests/reference_frame.py`` keeps that walk as the reference). With the contacts in the
+    frame's locality order (``analyze_frame``) every access stays near the previous one; a
+    breadth-first front instead spreads over the whole cluster, and cost N^1.35 at 10^6.
     """
     parent = np.arange(n)
     size = np.ones(n, np.int64)
@@ -195,7 +129,7 @@ def cluster_percolation(n, ci, cj, shift, label, n_clusters) -> ClusterPercolati
     n_clusters : int
     """
     shift = np.asarray(shift, dtype=np.int64).reshape(-1, 2)
-    sx, sy, both = _windings(
+    sx, sy, both = _windings_local(
         int(n),
         np.ascontiguousarray(ci, dtype=np.int64),
         np.ascontiguousarray(cj, dtype=np.int64),
