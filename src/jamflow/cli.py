@@ -23,7 +23,22 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _selected(argv: list[str]) -> str | None:
+    """The sub-command named on the command line: the first argument that is not an option."""
+    for arg in argv:
+        if not arg.startswith("-"):
+            return arg if arg in COMMANDS else None
+    return None
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser of every sub-command; with ``only``, the full arguments of that one alone.
+
+    A sub-command's arguments come from its module, so building all of them imports every
+    command module (and what their ``add_arguments`` needs, e.g. ``plan``'s cost model): that
+    is what the documentation wants. ``main`` builds only the command it runs, so that
+    ``jamflow --help`` and every command start without importing the others.
+    """
     from jamflow import __version__
 
     parser = argparse.ArgumentParser(prog="jamflow", description=__doc__.splitlines()[0])
@@ -32,12 +47,16 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (module_name, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         p.set_defaults(_module=module_name)
-        importlib.import_module(module_name).add_arguments(p)
+        if only is None or name == only:
+            importlib.import_module(module_name).add_arguments(p)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    only = _selected(argv)
+    # no known command: the top-level help (or argparse's error) needs no command module
+    parser = build_parser(only=only if only is not None else "")
     args = parser.parse_args(argv)
     if not getattr(args, "_module", None):
         parser.print_help()

@@ -132,14 +132,25 @@ def _lean_pack(dataset: str, arrays: dict[str, np.ndarray], n_particles: int) ->
     return out
 
 
+#: rows of a lean dataset unpacked at a time: a block of the packed rows (tens of bytes each)
+#: stays in cache while each of its columns is copied out, so the packed array is read once
+#: from memory, not once per column (14 columns: most of the read of a 10^6-disk frame)
+_UNPACK_BLOCK = 8192
+
+
 def _lean_unpack(data: np.ndarray, dataset: str) -> dict[str, np.ndarray]:
+    rows = data.shape[0]
     out = {}
+    plan = []
     for name, cols, kind in _LEAN[dataset]:
         t = np.float64 if kind == "f" else np.int64
-        if len(cols) == 1:
-            out[name] = data[cols[0]].astype(t)
-        else:
-            out[name] = np.stack([data[c].astype(t) for c in cols], axis=1)
+        a = np.empty(rows if len(cols) == 1 else (rows, len(cols)), t)
+        out[name] = a
+        plan += [(a if len(cols) == 1 else a[:, c], col) for c, col in enumerate(cols)]
+    for lo in range(0, rows, _UNPACK_BLOCK):
+        block = data[lo:lo + _UNPACK_BLOCK]
+        for target, col in plan:
+            target[lo:lo + _UNPACK_BLOCK] = block[col]
     return out
 
 
