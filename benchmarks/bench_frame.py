@@ -2,12 +2,12 @@
 
 Usage::
 
-    python benchmarks/bench_frame.py                      # the three stored frames, k = 1..16
-    python benchmarks/bench_frame.py --ks 1 2 4 --repeat 1 # quicker
+    python benchmarks/bench_frame.py                      # the stored frames, 4096 ... 10^6
+    python benchmarks/bench_frame.py --sizes 4096 65536 --repeat 1   # quicker
     python benchmarks/bench_frame.py --extract RUN.h5 --frame -1 --mu 0.1 --out F.npz
 
-A real stored jammed frame (``benchmarks/data/*.npz``, 4096 disks each, extracted from jamflow
-runs with ``--extract``) is tiled k x k in its own sheared periodic box (box vectors ``k a`` and
+A real stored jammed frame (``benchmarks/data/*.npz``, extracted from jamflow runs with
+``--extract``) is tiled k x k in its own sheared periodic box (box vectors ``k a`` and
 ``k b``; a contact that leaves its copy joins the neighbouring copy, with the image shift of the
 big box). Each tiling is analysed twice: with ids in tile order (copy after copy, each in the
 frame's own order), and with particle ids and contact order shuffled (ids random in space, as
@@ -23,6 +23,10 @@ slope of log(time) against log(N) over all sizes. ``--memory`` (default on) then
 largest shuffled tiling in a fresh process and reports its peak resident memory during the
 call (``VmHWM`` after resetting it through ``/proc/self/clear_refs``) next to the memory the
 frame itself holds.
+
+The same command with ``PYTHONPATH`` pointing at an older jamflow's ``src`` (for example
+``git archive 13fdc47 src | tar -x -C /tmp/old``) times that version's ``analyze_frame`` on the
+same tilings (totals only, it has no stage timer).
 """
 
 from __future__ import annotations
@@ -44,7 +48,8 @@ from jamflow.network import ContactNetwork
 DATA = Path(__file__).resolve().parent / "data"
 #: the stored frames (benchmarks/data), what they are and the analysis options they get
 FRAMES = {
-    "frame_II_mu1.npz": ("set II (mu = 1) above gamma_c", {}),
+    "frame_II_mu1.npz": ("set II (mu = 1, phi = 0.825) above gamma_c", {}),
+    "frame_II_256.npz": ("set II (mu = 1), N = 256, above gamma_c", {}),
     "frame_IV_gc.npz": ("set IV (mu = 0.1) at gamma_c, weak contacts sliding",
                         {"weak_as_sliding": True}),
     "frame_IV_deep.npz": ("set IV (mu = 0.1, phi = 0.86), deep jam", {}),
@@ -127,7 +132,10 @@ def timed(net, params, repeat):
     for _ in range(repeat):
         timings: dict = {}
         t0 = time.process_time()
-        result = analyze_frame(net, params, timings=timings)
+        try:
+            result = analyze_frame(net, params, timings=timings)
+        except TypeError:  # an older jamflow (PYTHONPATH=...): no stage times, the total only
+            result = analyze_frame(net, params)
         total = time.process_time() - t0
         best_total = min(best_total, total)
         for key, val in timings.items():
@@ -199,8 +207,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", nargs="*", type=Path, default=None,
                     help="frames (.npz of jamflow.figures.frame.save_network_npz with meta mu)")
-    ap.add_argument("--ks", nargs="+", type=int, default=[1, 2, 4, 8, 16],
-                    help="tilings k x k (default 1 2 4 8 16: N = 4096 ... 1 048 576)")
+    ap.add_argument("--sizes", nargs="+", type=int,
+                    default=[4096, 16384, 65536, 262144, 1048576],
+                    help="numbers of disks: each frame is tiled k x k with k^2 N0 = size "
+                         "(sizes that no whole k gives are skipped)")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--cpu", type=int, default=0, help="pin to this core (-1: no pinning)")
     ap.add_argument("--no-memory", action="store_true")
@@ -221,8 +231,10 @@ def main(argv=None) -> int:
     paths = args.frames or [DATA / name for name in FRAMES if (DATA / name).exists()]
     rng = np.random.default_rng(args.seed)
     failed = False
-    print(f"CPU seconds, one core (cpu {args.cpu}), best of {args.repeat}; "
-          f"load average at start {os.getloadavg()[0]:.1f}")
+    import jamflow
+
+    print(f"jamflow from {Path(jamflow.__file__).parent}; CPU seconds, one core (cpu "
+          f"{args.cpu}), best of {args.repeat}; load average at start {os.getloadavg()[0]:.1f}")
     for path in paths:
         net = load_frame(path)
         params = params_for(path.name, net)
@@ -236,7 +248,9 @@ def main(argv=None) -> int:
         sizes = {False: [], True: []}
         totals = {False: [], True: []}
         stage_t = {False: [], True: []}
-        for k in args.ks:
+        ks = [k for k in (round(math.sqrt(size / net.n_particles)) for size in args.sizes)
+              if k >= 1 and k * k * net.n_particles in args.sizes]
+        for k in ks:
             rows = {}
             for shuffle in (False, True):
                 big = tile(net, k, shuffle, rng)
@@ -261,15 +275,15 @@ def main(argv=None) -> int:
             print(f"\n{name}:")
             print("| stage | " + " | ".join(f"{n:,}" for n in sizes[shuffle]) + " | growth |")
             print("|---|" + "---|" * (len(sizes[shuffle]) + 1))
-            for st in STAGES:
+            for st in STAGES if stage_t[shuffle][0] else ():
                 ts = [s.get(st, 0.0) for s in stage_t[shuffle]]
                 g = slope(sizes[shuffle], [max(t, 1e-6) for t in ts])
                 print(f"| {st} | " + " | ".join(f"{t:.4f}" for t in ts) + f" | N^{g:.2f} |")
             g = slope(sizes[shuffle], totals[shuffle])
             print("| **whole analyze_frame** | " + " | ".join(f"**{t:.3f}**" for t in
                                                          totals[shuffle]) + f" | N^{g:.2f} |")
-        if not args.no_memory:
-            k = max(args.ks)
+        if not args.no_memory and ks:
+            k = max(ks)
             out = subprocess.run(
                 [sys.executable, __file__, "--cpu", str(args.cpu), "--memory-child", str(path),
                  str(k), str(args.seed)], capture_output=True, text=True, check=True)
