@@ -48,8 +48,7 @@ from jamflow.network import ContactNetwork
 DATA = Path(__file__).resolve().parent / "data"
 #: the stored frames (benchmarks/data), what they are and the analysis options they get
 FRAMES = {
-    "frame_II_mu1.npz": ("set II (mu = 1, phi = 0.825) above gamma_c", {}),
-    "frame_II_256.npz": ("set II (mu = 1), N = 256, above gamma_c", {}),
+    "frame_II_mu1.npz": ("set II (mu = 1, phi = 0.825), just above gamma_c", {}),
     "frame_IV_gc.npz": ("set IV (mu = 0.1) at gamma_c, weak contacts sliding",
                         {"weak_as_sliding": True}),
     "frame_IV_deep.npz": ("set IV (mu = 0.1, phi = 0.86), deep jam", {}),
