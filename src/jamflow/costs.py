@@ -41,7 +41,8 @@ The defaults come from this repository's benchmarks; pass your own measurements:
   ``DUMP_SECONDS_PER_BYTE`` = 60 ns: ``bench_storage.py --lammps-dumps 16384``.
 * ``ANALYSIS_SECONDS_PER_PARTICLE`` = 2e-5: an older ``benchmarks/bench_rigidity.py``'s
   whole per-frame analysis at N = 16384 with a spanning cluster, 0.22-0.31 s. Kept as an upper
-  bound: the current benchmark's analyze_frame takes 0.015-0.03 s there, and 1.5-5 s at 10^6.
+  bound: ``benchmarks/bench_frame.py``'s analyze_frame takes 0.5-0.65 s at 10^6 (real jammed
+  frames tiled, ids in order or shuffled), about 6e-7 s per particle.
 * ``PSEUDO_SECONDS_PER_PARTICLE`` = 1e-2: a pseudo-frictional analysis (linear programs)
   took 6-54 s a frame at N = 2304 (``benchmarks/bench_pseudofrictional.py``).
 """
