@@ -13,7 +13,7 @@ For one frame (SI sections II-VI):
 7. percolation of the largest cluster by winding numbers and P_inf (:mod:`jamflow.percolation`);
 8. stress tensor and force statistics.
 
-All of it runs in one locality order of the frame (:mod:`jamflow._frame`): particles along a
+All of it runs in one locality order of the frame (``jamflow._frame``): particles along a
 path through space, contacts sorted by their lower end, the geometry computed once; the
 results are mapped back to the network's numbering and equal those of the stages run one by
 one in that numbering (``tests/test_frame_fast.py``).
@@ -150,7 +150,7 @@ class FrameResult:
         The largest cluster spans the box in both directions.
     game : PebbleGameResult
         The pebble game on the non-rattler graph, as it was played: in the frame's locality
-        order (:mod:`jamflow._frame`), its vertices 0..N_NR-1 are the non-rattlers numbered
+        order (``jamflow._frame``), its vertices 0..N_NR-1 are the non-rattlers numbered
         along a path through space and its edges the kept contacts sorted by their lower end
         (a sticking contact twice). Its counts are the row's; ``vertex_cluster`` above is its
         labelling in the network's numbering.
@@ -195,7 +195,7 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams,
                   timings: dict | None = None) -> FrameResult:
     """Run the rigidity analysis of one frame. See the module docstring for the steps.
 
-    Every stage runs in one locality order of the frame (:mod:`jamflow._frame`: particles
+    Every stage runs in one locality order of the frame (``jamflow._frame``: particles
     along a path through space, contacts by their lower end); the per-particle and
     per-contact results are mapped back to the network's numbering. ``timings``, a dict,
     receives the CPU seconds of each stage (``benchmarks/bench_frame.py``).

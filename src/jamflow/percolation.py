@@ -1,6 +1,6 @@
 """Percolation of rigid clusters in a sheared periodic box, by winding numbers (SI section IV).
 
-Walk each cluster through its contacts (a spanning forest; :func:`_windings_local` grows it by
+Walk each cluster through its contacts (a spanning forest; ``_windings_local`` grows it by
 union-find, one pass over the contacts), giving every particle the lattice image
 (an integer pair, in units of the box vectors ``a = (Lx, 0)`` and ``b = (xy, Ly)``) in which the
 walk reaches it. Each contact that closes a cycle with a different image, ``w = img[i] + shift
