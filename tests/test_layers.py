@@ -19,8 +19,8 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 #: lowest first; a module belongs to the first layer naming it or one of its parent packages
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("foundation", ("jamflow", "jamflow._graph", "jamflow.params")),
-    ("data", ("jamflow.network", "jamflow.forcebalance", "jamflow.runfile", "jamflow.dumps",
-              "jamflow.ingest", "jamflow.stress", "jamflow.synthetic")),
+    ("data", ("jamflow.network", "jamflow.forcebalance", "jamflow.runfile", "jamflow.runlock",
+              "jamflow.dumps", "jamflow.ingest", "jamflow.stress", "jamflow.synthetic")),
     ("analysis", ("jamflow.rigidity", "jamflow.rattlers", "jamflow.mobilization",
                   "jamflow.percolation", "jamflow.contacts", "jamflow.analysis",
                   "jamflow.pseudofrictional", "jamflow.runanalysis", "jamflow.analysis_options",

@@ -39,17 +39,40 @@ class DumpBlock:
     origin: tuple[float, float]
     columns: list[str]
     data: np.ndarray
+    #: 1-based line of the first data row in ``path`` (0: not from a file)
+    first_line: int = 0
+
+    def line(self, row: int) -> str:
+        """``path:line`` of data row ``row`` (for error messages)."""
+        return f"{self.path}:{self.first_line + row}" if self.first_line else str(self.path)
 
     def column(self, name: str) -> np.ndarray:
         return self.data[:, self.columns.index(name)]
 
 
+class DumpError(ValueError):
+    """A dump that cannot be read as it stands; the message names the file and the line."""
+
+
 def _box_from_bounds(lines: list[str], header: str, path: Path, lineno: int):
-    """Box from the BOX BOUNDS item (orthogonal or triclinic 'xy xz yz' form)."""
-    rows = [list(map(float, ln.split())) for ln in lines]
-    if len(rows) != 3:
-        raise ValueError(f"{path}:{lineno}: BOX BOUNDS needs 3 lines")
-    if "xy" in header.split():
+    """Box from the BOX BOUNDS item (orthogonal or triclinic 'xy xz yz' form); ``lineno`` is
+    the 1-based line of the first bound."""
+    if len(lines) != 3:
+        raise DumpError(f"{path}:{lineno}: BOX BOUNDS needs 3 lines, the file ends after "
+                        f"{len(lines)}")
+    triclinic = "xy" in header.split()
+    rows = []
+    for i, ln in enumerate(lines):
+        try:
+            row = [float(v) for v in ln.split()]
+        except ValueError:
+            raise DumpError(f"{path}:{lineno + i}: BOX BOUNDS line {ln!r} is not numbers"
+                            ) from None
+        if len(row) < (3 if triclinic else 2) or not all(map(math.isfinite, row)):
+            raise DumpError(f"{path}:{lineno + i}: BOX BOUNDS line {ln!r} needs "
+                            f"{3 if triclinic else 2} finite numbers")
+        rows.append(row)
+    if triclinic:
         (xlb, xhb, xy), (ylb, yhb, xz), (zlb, zhb, yz) = (r[:3] for r in rows)
         xlo = xlb - min(0.0, xy, xz, xy + xz)
         xhi = xhb - max(0.0, xy, xz, xy + xz)
@@ -58,25 +81,79 @@ def _box_from_bounds(lines: list[str], header: str, path: Path, lineno: int):
     else:
         (xlo, xhi), (ylo, yhi) = rows[0][:2], rows[1][:2]
         xy = 0.0
+    if not (xhi > xlo and yhi > ylo):
+        raise DumpError(f"{path}:{lineno}: BOX BOUNDS give an empty box "
+                        f"(x {xlo:g}..{xhi:g}, y {ylo:g}..{yhi:g})")
     return Box(xhi - xlo, yhi - ylo, xy), (xlo, ylo)
 
 
+def _read_lines(path: Path) -> list[str]:
+    """The file's lines; a file that is not text, or whose last line has no line end (cut
+    while it was written: its last number may be short), is an error naming the line."""
+    raw = path.read_bytes()
+    try:
+        text = raw.decode("ascii")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise DumpError(f"{path}:{line}: not a LAMMPS text dump (byte {raw[exc.start]:#04x} at "
+                        f"offset {exc.start} is not text)") from None
+    lines = text.splitlines()
+    if text and not text.endswith("\n"):
+        raise DumpError(f"{path}:{len(lines)}: the last line has no line end: the file was cut "
+                        "while it was written (its last value may be short)")
+    return lines
+
+
+def _bad_row(path: Path, body: list[str], first_line: int, n_cols: int, timestep: int):
+    """The error of the first row of a snapshot that is not ``n_cols`` numbers."""
+    for i, ln in enumerate(body):
+        words = ln.split()
+        where = f"{path}:{first_line + i}: snapshot at timestep {timestep}"
+        if len(words) != n_cols:
+            raise DumpError(f"{where}: {len(words)} values where the header has {n_cols} "
+                            f"columns: {ln[:80]!r}")
+        for w in words:
+            try:
+                float(w)
+            except ValueError:
+                raise DumpError(f"{where}: {w[:40]!r} is not a number") from None
+    raise DumpError(f"{path}:{first_line}: snapshot at timestep {timestep}: rows do not parse "
+                    f"as {n_cols} numbers each")
+
+
 def read_dump(path: str | Path) -> Iterator[DumpBlock]:
-    """Iterate over the snapshots of a LAMMPS text dump (atom or local style)."""
+    """Iterate over the snapshots of a LAMMPS text dump (atom or local style).
+
+    Every problem is a :class:`DumpError` naming the file and line: a header item that is
+    missing or not a number, a row with the wrong number of values or a value that is not a
+    number, NaN or inf anywhere, a snapshot with fewer rows than it announces, a file that is
+    not text or was cut inside its last line.
+    """
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"dump file {path} does not exist")
-    with path.open() as fh:
-        lines = fh.read().splitlines()
+    lines = _read_lines(path)
     pos = 0
     n_lines = len(lines)
+
+    def header_value(k: int, what: str, item_line: int) -> int:
+        if k >= n_lines:
+            raise DumpError(f"{path}:{item_line + 1}: the file ends before the {what} value")
+        try:
+            return int(lines[k].split()[0])
+        except (ValueError, IndexError):
+            raise DumpError(f"{path}:{k + 1}: {what} {lines[k][:40]!r} is not an integer"
+                            ) from None
+
     while pos < n_lines:
         if not lines[pos].strip():
             pos += 1
             continue
         if not lines[pos].startswith("ITEM: TIMESTEP"):
-            raise ValueError(f"{path}:{pos + 1}: expected 'ITEM: TIMESTEP', got {lines[pos]!r}")
-        timestep = int(lines[pos + 1].split()[0])
+            raise DumpError(f"{path}:{pos + 1}: expected 'ITEM: TIMESTEP', got "
+                            f"{lines[pos][:80]!r}")
+        timestep = header_value(pos + 1, "TIMESTEP", pos)
+        ts_line = pos + 1
         pos += 2
         count = None
         box = origin = None
@@ -84,10 +161,12 @@ def read_dump(path: str | Path) -> Iterator[DumpBlock]:
         while pos < n_lines:
             item = lines[pos]
             if item.startswith("ITEM: NUMBER OF"):
-                count = int(lines[pos + 1])
+                count = header_value(pos + 1, item[6:].strip(), pos)
+                if count < 0:
+                    raise DumpError(f"{path}:{pos + 2}: {item[6:].strip()} is negative")
                 pos += 2
             elif item.startswith("ITEM: BOX BOUNDS"):
-                box, origin = _box_from_bounds(lines[pos + 1 : pos + 4], item, path, pos + 1)
+                box, origin = _box_from_bounds(lines[pos + 1 : pos + 4], item, path, pos + 2)
                 pos += 4
             elif item.startswith("ITEM: ATOMS") or item.startswith("ITEM: ENTRIES"):
                 columns = item.split()[2:]
@@ -97,28 +176,38 @@ def read_dump(path: str | Path) -> Iterator[DumpBlock]:
                 # other header items (TIME, UNITS, ...) carry one line each
                 pos += 2
             else:
-                raise ValueError(f"{path}:{pos + 1}: unexpected line {item!r}")
+                raise DumpError(f"{path}:{pos + 1}: unexpected line {item[:80]!r}")
         if count is None or columns is None or box is None:
-            raise ValueError(f"{path}: snapshot at timestep {timestep} has an incomplete header")
+            missing = [name for name, v in (("NUMBER OF", count), ("BOX BOUNDS", box),
+                                            ("ATOMS/ENTRIES", columns)) if v is None]
+            raise DumpError(f"{path}:{ts_line}: snapshot at timestep {timestep} has an "
+                            f"incomplete header (no ITEM: {', '.join(missing)})")
+        if not columns:
+            raise DumpError(f"{path}:{pos}: snapshot at timestep {timestep} names no columns")
         body = lines[pos : pos + count]
+        first_line = pos + 1
         if len(body) < count:
-            raise ValueError(
-                f"{path}: snapshot at timestep {timestep} is truncated "
+            raise DumpError(
+                f"{path}:{n_lines}: snapshot at timestep {timestep} is truncated "
                 f"({len(body)} of {count} rows)"
             )
         if count:
             # numpy's C text parser (strtod: exact for %.17g) is ~25% faster than float()
             data = np.fromstring("\n".join(body), dtype=float, sep=" ")
             if data.size != count * len(columns):
-                raise ValueError(
-                    f"{path}: snapshot at timestep {timestep}: {data.size} values for "
-                    f"{count} rows of {len(columns)} columns"
-                )
+                _bad_row(path, body, first_line, len(columns), timestep)
             data = data.reshape(count, len(columns))
+            finite = np.isfinite(data)
+            if not finite.all():
+                r, c = (int(v[0]) for v in np.nonzero(~finite))
+                raise DumpError(
+                    f"{path}:{first_line + r}: snapshot at timestep {timestep}: column "
+                    f"{columns[c]} is {data[r, c]} (NaN or inf; the run blew up, or the "
+                    f"dump is damaged)")
         else:
             data = np.zeros((0, len(columns)))
         pos += count
-        yield DumpBlock(path, timestep, box, origin, columns, data)
+        yield DumpBlock(path, timestep, box, origin, columns, data, first_line)
 
 
 def _rename(block: DumpBlock, colmap: dict[str, str] | None) -> DumpBlock:
@@ -130,10 +219,44 @@ def _rename(block: DumpBlock, colmap: dict[str, str] | None) -> DumpBlock:
 def _require(block: DumpBlock, names, kind: str) -> None:
     missing = [c for c in names if c not in block.columns]
     if missing:
-        raise ValueError(
+        raise DumpError(
             f"{block.path}: {kind} dump (timestep {block.timestep}) lacks column(s) "
             f"{', '.join(missing)}; it has {', '.join(block.columns)}"
         )
+
+
+def _check_atoms(atoms: DumpBlock) -> None:
+    """Ids that are whole, positive and unique, radii that are positive: else a
+    :class:`DumpError` naming the line(s)."""
+    where = f"per-atom dump (timestep {atoms.timestep})"
+    if atoms.data.shape[0] == 0:
+        raise DumpError(f"{atoms.path}: {where} holds no atoms")
+    for name in ("id", "type", "ix", "iy"):
+        v = atoms.column(name)
+        bad = np.flatnonzero(v != np.rint(v))
+        if bad.size:
+            r = int(bad[0])
+            raise DumpError(f"{atoms.line(r)}: {where}: {name} {v[r]!r} is not an integer")
+    ids = atoms.column("id")
+    order = np.argsort(ids, kind="stable")
+    dup = np.flatnonzero(np.diff(ids[order]) == 0)
+    if dup.size:
+        a, b = sorted((int(order[dup[0]]), int(order[dup[0] + 1])))
+        raise DumpError(f"{atoms.line(b)}: {where}: atom id {int(ids[a])} appears twice "
+                        f"(also on line {atoms.first_line + a}); every atom needs its own id")
+    radius = atoms.column("radius")
+    bad = np.flatnonzero(~(radius > 0))
+    if bad.size:
+        r = int(bad[0])
+        raise DumpError(f"{atoms.line(r)}: {where}: atom id {int(ids[r])} has radius "
+                        f"{radius[r]!r}; radii must be positive")
+    if "mass" in atoms.columns:
+        mass = atoms.column("mass")
+        bad = np.flatnonzero(~(mass > 0))
+        if bad.size:
+            r = int(bad[0])
+            raise DumpError(f"{atoms.line(r)}: {where}: atom id {int(ids[r])} has mass "
+                            f"{mass[r]!r}; masses must be positive")
 
 
 def build_frame(
@@ -157,10 +280,11 @@ def build_frame(
     _require(atoms, ATOM_REQUIRED, "per-atom")
     _require(contacts, LOCAL_REQUIRED, "local (contacts)")
     if atoms.timestep != contacts.timestep:
-        raise ValueError(
+        raise DumpError(
             f"timestep mismatch: {atoms.path} is at {atoms.timestep}, "
             f"{contacts.path} at {contacts.timestep}"
         )
+    _check_atoms(atoms)
     order = np.argsort(atoms.column("id"), kind="stable")
     A = atoms.data[order]
     col = {c: A[:, atoms.columns.index(c)] for c in atoms.columns}
@@ -191,7 +315,8 @@ def build_frame(
         bad = (idx >= n) | (ids[np.minimum(idx, n - 1)] != want)
         if np.any(bad):
             k = int(np.flatnonzero(bad)[0])
-            raise ValueError(f"{contacts.path}: contact row {k}: {name}={want[k]} is no atom id")
+            raise DumpError(f"{contacts.line(k)}: contact row {k}: {name}={want[k]} is no atom "
+                            f"id of {atoms.path} (timestep {atoms.timestep})")
     branch = -np.stack([c["dx"], c["dy"]], axis=1)  # LAMMPS dx = x_i - x_j
     dist = np.linalg.norm(branch, axis=1)
     nrm = branch / np.where(dist > 0, dist, 1.0)[:, None]
@@ -216,8 +341,8 @@ def build_frame(
     tol = 0.01 * float(radius.min()) if n else 0.0
     if len(delta) and resid.max() > tol:
         k = int(np.argmax(resid))
-        raise ValueError(
-            f"{contacts.path}: contact row {k} ({id1[k]}-{id2[k]}): separation "
+        raise DumpError(
+            f"{contacts.line(k)}: contact row {k} ({id1[k]}-{id2[k]}): separation "
             f"({c['dx'][k]:.6g}, {c['dy'][k]:.6g}) does not match the atom positions of "
             f"{atoms.path} modulo the box (off by {resid[k]:.3g})"
         )

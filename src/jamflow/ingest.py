@@ -19,9 +19,10 @@ from typing import Any
 import numpy as np
 
 from jamflow import __version__
-from jamflow.dumps import DumpBlock, build_frame, read_dump, unwrap_strain
+from jamflow.dumps import DumpBlock, DumpError, build_frame, read_dump, unwrap_strain
 from jamflow.params import ParameterSet
 from jamflow.runfile import RunWriter
+from jamflow.runlock import WriterLock
 
 
 def expand(patterns: list[str] | str) -> list[Path]:
@@ -81,15 +82,32 @@ def ingest(
         raise ValueError("give both strain_rate and dt, or neither (then the tilt is used)")
     if rho is None:
         rho = params.rho if params is not None else 1.0
+    with WriterLock(out, purpose="jamflow ingest"):
+        return _ingest(atom_files, contact_files, out, params, rho, strain_rate, dt, colmap,
+                       input_file, progress, store_forces)
+
+
+def _unpaired(have: dict[int, DumpBlock], other: dict[int, DumpBlock], have_kind: str,
+              other_kind: str) -> None:
+    missing = [s for s in sorted(have) if s not in other]
+    if missing:
+        shown = ", ".join(f"{s} ({have[s].path})" for s in missing[:5])
+        more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
+        raise ValueError(f"timestep(s) {shown}{more} of the {have_kind} dumps have no "
+                         f"{other_kind} snapshot: every timestep needs both dumps (a frame "
+                         "left out would jump in strain); add the missing dump, or leave "
+                         "that timestep out of both")
+
+
+def _ingest(atom_files, contact_files, out: Path, params, rho, strain_rate, dt, colmap,
+            input_file, progress, store_forces) -> Path:
     atoms = _by_timestep(expand(atom_files))
     contacts = _by_timestep(expand(contact_files))
-    steps = sorted(atoms)
-    missing = [s for s in steps if s not in contacts]
-    if missing:
-        raise ValueError(f"timestep(s) {missing[:5]} of the per-atom dumps have no contact "
-                         "snapshot in the local dumps")
-    if not steps:
+    if not atoms:
         raise ValueError("the per-atom dumps hold no snapshot")
+    _unpaired(atoms, contacts, "per-atom", "contact (local)")
+    _unpaired(contacts, atoms, "contact (local)", "per-atom")
+    steps = sorted(atoms)
     if strain_rate is not None:
         strains = strain_rate * dt * (np.array(steps, dtype=float) - steps[0])
         how = f"strain_rate * dt * (step - {steps[0]}) with rate {strain_rate!r}, dt {dt!r}"
@@ -120,8 +138,11 @@ def ingest(
     tmp = out.with_name(out.name + ".partial")
     with RunWriter.create(tmp, attrs, store_forces=store_forces) as writer:
         for k, step in enumerate(steps):
-            frame = build_frame(atoms[step], contacts[step], k, strains[k], rho=rho,
-                                colmap=colmap, meta={"step": step})
+            try:
+                frame = build_frame(atoms[step], contacts[step], k, strains[k], rho=rho,
+                                    colmap=colmap, meta={"step": step})
+            except DumpError as exc:
+                raise DumpError(f"frame {k} (timestep {step}): {exc}") from None
             a = frame.arrays
             # no LAMMPS pressure in a dump: store the contact virial, -(1/A) sum b_a f_b
             fvec = -a["fn"][:, None] * _unit(a["branch"]) + a["ft"]

@@ -60,6 +60,7 @@ import numpy as np
 
 from jamflow.forcebalance import frame_contact_sums as contact_sums
 from jamflow.network import Box, ContactNetwork
+from jamflow.runlock import RunLocked, lock_holder
 
 FORMAT = "jamflow-run"
 FORMAT_VERSION = 2
@@ -354,6 +355,10 @@ class RunWriter:
         try:
             h5 = h5py.File(path, "r+", libver=("v108", "v108"))
         except OSError as exc:
+            holder = lock_holder(path)
+            if holder is not None or "unable to lock file" in str(exc):
+                raise RunLocked(f"{path} is being written by another process "
+                                f"({holder or 'pid unknown'})") from None
             raise ValueError(f"run file {path} cannot be opened for appending: {exc}") from None
         if h5.attrs.get("format") != FORMAT:
             h5.close()
@@ -454,6 +459,11 @@ class RunReader:
         try:
             self.h5 = h5py.File(self.path, "r")
         except OSError as exc:
+            holder = lock_holder(self.path)
+            if holder is not None or "unable to lock file" in str(exc):
+                raise RunLocked(f"{self.path} is being written by another process "
+                                f"({holder or 'pid unknown'}); read it once that run has "
+                                "finished") from None
             raise ValueError(f"{self.path} is not a readable HDF5 file: {exc}") from None
         if self.h5.attrs.get("format") != FORMAT:
             self.h5.close()

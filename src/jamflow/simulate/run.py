@@ -8,13 +8,17 @@ stores each frame it completes, and finish (status, versions, force-balance repo
 
 from __future__ import annotations
 
+import dataclasses
+import shutil
 import sys
 from pathlib import Path
 from typing import Any
 
 from jamflow.params import ParameterSet
+from jamflow.runfile import RunWriter
+from jamflow.runlock import WriterLock
 from jamflow.simulate.frames import FrameCollector
-from jamflow.simulate.plan import RunPlan
+from jamflow.simulate.plan import RunPlan, workdir_for
 from jamflow.simulate.process import SimulationError, lammps_version, run_lammps
 from jamflow.simulate.start import Start, start_run
 
@@ -67,7 +71,50 @@ def simulate(run: RunPlan, resume: bool = False, overwrite: bool = False,
     ``resume`` continues an existing run file after its last complete frame (its parameters
     must match); without it an existing file is an error unless ``overwrite``. ``keep_files``
     keeps LAMMPS's dumps and restart files after their frames are stored.
+
+    The run holds the writer lock of its run file (:class:`jamflow.runlock.WriterLock`) from
+    before it touches the file or its work directory until it returns: a second writer of the
+    same path gets :class:`jamflow.runlock.RunLocked` and changes nothing. ``overwrite`` of an
+    existing file runs into :func:`overwrite_path` and its own work directory, and replaces the
+    old file and work directory only once the new run is complete; until then (and if it fails
+    or is killed) the old run is untouched.
     """
+    with WriterLock(run.out, purpose="jamflow simulate"):
+        if overwrite and not resume and run.out.exists():
+            return _overwrite(run, progress, keep_files)
+        return _simulate(run, resume, overwrite, progress, keep_files)
+
+
+def overwrite_path(out: Path) -> Path:
+    """Where ``--overwrite`` writes the new run until it is complete: ``run.h5`` ->
+    ``run.overwrite.h5`` (work directory ``run.overwrite.lammps/``)."""
+    return out.with_name(f"{out.stem}.overwrite{out.suffix}")
+
+
+def _overwrite(run: RunPlan, progress: bool, keep_files: bool) -> Path:
+    """Run into :func:`overwrite_path`, then put the new file and work directory in place."""
+    out, tmp = run.out, overwrite_path(run.out)
+    with WriterLock(tmp, purpose="jamflow simulate --overwrite"):
+        tmp.unlink(missing_ok=True)  # debris of an earlier --overwrite that did not finish
+        _simulate(dataclasses.replace(run, out=tmp), False, True, progress, keep_files)
+        old_dir, new_dir = workdir_for(out), workdir_for(tmp)
+        with RunWriter.open_append(tmp) as writer:
+            writer.set_attrs(workdir=str(old_dir))
+        trash = old_dir.with_name(old_dir.name + ".replaced")
+        if trash.exists():
+            shutil.rmtree(trash)
+        if old_dir.exists():
+            old_dir.rename(trash)
+        if new_dir.exists():
+            new_dir.rename(old_dir)
+        tmp.replace(out)  # atomic: a reader sees the old run or the new one, never a mix
+        shutil.rmtree(trash, ignore_errors=True)
+    _say(progress, f"[{out}] replaced by the new run (--overwrite)")
+    return out
+
+
+def _simulate(run: RunPlan, resume: bool, overwrite: bool, progress: bool,
+              keep_files: bool) -> Path:
     start = start_run(run, resume=resume, overwrite=overwrite)
     if start is None:
         _say(progress, f"[{run.label}] already has its {run.frames.n_frames} frames; "
