@@ -193,7 +193,10 @@ def read_dump(path: str | Path) -> Iterator[DumpBlock]:
             )
         if count:
             # numpy's C text parser (strtod: exact for %.17g) is ~25% faster than float()
-            data = np.fromstring("\n".join(body), dtype=float, sep=" ")
+            try:
+                data = np.fromstring("\n".join(body), dtype=float, sep=" ")
+            except ValueError:  # numpy >= 2.3: text that is not numbers
+                data = np.zeros(0)
             if data.size != count * len(columns):
                 _bad_row(path, body, first_line, len(columns), timestep)
             data = data.reshape(count, len(columns))
@@ -236,7 +239,8 @@ def _check_atoms(atoms: DumpBlock) -> None:
         bad = np.flatnonzero(v != np.rint(v))
         if bad.size:
             r = int(bad[0])
-            raise DumpError(f"{atoms.line(r)}: {where}: {name} {v[r]!r} is not an integer")
+            raise DumpError(f"{atoms.line(r)}: {where}: {name} {float(v[r])!r} is not an "
+                            "integer")
     ids = atoms.column("id")
     order = np.argsort(ids, kind="stable")
     dup = np.flatnonzero(np.diff(ids[order]) == 0)
@@ -249,14 +253,14 @@ def _check_atoms(atoms: DumpBlock) -> None:
     if bad.size:
         r = int(bad[0])
         raise DumpError(f"{atoms.line(r)}: {where}: atom id {int(ids[r])} has radius "
-                        f"{radius[r]!r}; radii must be positive")
+                        f"{float(radius[r])!r}; radii must be positive")
     if "mass" in atoms.columns:
         mass = atoms.column("mass")
         bad = np.flatnonzero(~(mass > 0))
         if bad.size:
             r = int(bad[0])
             raise DumpError(f"{atoms.line(r)}: {where}: atom id {int(ids[r])} has mass "
-                            f"{mass[r]!r}; masses must be positive")
+                            f"{float(mass[r])!r}; masses must be positive")
 
 
 def build_frame(
