@@ -26,7 +26,8 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
                   "jamflow.pseudofrictional", "jamflow.runanalysis", "jamflow.analysis_options",
                   "jamflow.thinning", "jamflow.aggregate", "jamflow.linear_modes")),
     ("simulation", ("jamflow.simulate",)),
-    ("planning", ("jamflow.campaign", "jamflow.costs", "jamflow.resources")),
+    ("planning", ("jamflow.campaign", "jamflow.configschema", "jamflow.costs",
+                  "jamflow.resources")),
     ("presentation", ("jamflow.figures",)),
     ("interface", ("jamflow.commands", "jamflow.cli")),
 ]

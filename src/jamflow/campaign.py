@@ -22,7 +22,9 @@ so that changing epsilon or (k, l) writes new analysis files and never touches a
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -59,9 +61,34 @@ def format_number(x: float) -> str:
     return short if float(short) == x else f"{x:.6g}"
 
 
+#: significant digits of a rate's folder name (:func:`format_rate`)
+RATE_DIGITS = 6
+
+
 def format_rate(rate: float) -> str:
-    """Path form of a shear rate (``5e-04``); quasi-static runs use ``0``."""
-    return format_number(rate)
+    """Canonical path form of a shear rate: scientific notation with the mantissa's trailing
+    zeros dropped, at most :data:`RATE_DIGITS` significant digits (``2e-03``, ``5e-06``,
+    ``1.6e-03``); quasi-static runs use ``0``. Equal rates however written (``1.0e-3``,
+    ``0.001``, ``1e-3``) get one name, and a rate is only accepted when its name gives it back
+    exactly (:func:`check_rate`), so two different rates never share a folder either."""
+    if rate == 0:
+        return "0"
+    mantissa, exponent = f"{rate:.{RATE_DIGITS - 1}e}".split("e")
+    if "." in mantissa:
+        mantissa = mantissa.rstrip("0").rstrip(".")
+    return f"{mantissa}e{exponent}"
+
+
+def check_rate(rate: float, where: str) -> float:
+    """``rate`` when its folder name (:func:`format_rate`) gives it back exactly; otherwise a
+    ConfigError naming ``where`` and the value to give instead."""
+    name = format_rate(rate)
+    if float(name) != rate:
+        raise ConfigError(
+            f"{where}: {rate!r} has more than {RATE_DIGITS} significant digits; its folder "
+            f"would be rate~{name}, which is {float(name)!r}: give {float(name)!r} (so that "
+            "near-equal rates never share a folder or split into two)")
+    return rate
 
 
 @dataclass(frozen=True)
@@ -162,6 +189,15 @@ class Campaign:
     @classmethod
     def from_config(cls, config: dict) -> Campaign:
         user_sets = config.get("sets") or {}
+        if not isinstance(user_sets, dict):
+            raise ConfigError(f"sets: expected a mapping of set names, got {user_sets!r}")
+        for set_name in user_sets:
+            # every set is a whole, valid parameter set, used or not
+            try:
+                get_parameter_set(str(set_name), None, user_sets)
+            except ValueError as exc:
+                raise ConfigError(f"{_field_place(exc, set_name, user_sets, {}, False)}: "
+                                  f"{exc}") from None
         seeds_default = list(config.get("seeds") or [])
         global_analysis = dict(config.get("analysis") or {})
         scan_default = list(global_analysis.pop("epsilon_scan", []) or [])
@@ -179,11 +215,17 @@ class Campaign:
             set_name = spec.get("set", name)
             overrides = dict(spec.get("overrides") or {})
             if spec.get("N") is not None:
+                if "N" in overrides and overrides["N"] != spec["N"]:
+                    raise ConfigError(
+                        f"{where}.N: {spec['N']!r} disagrees with {where}.overrides.N: "
+                        f"{overrides['N']!r}; give N in one place")
                 overrides["N"] = spec["N"]
             try:
                 ps = get_parameter_set(set_name, overrides, user_sets)
             except ValueError as exc:
-                raise ConfigError(f"{where}.set: {exc}") from None
+                place = _field_place(exc, set_name, user_sets, spec.get("overrides") or {},
+                                     spec.get("N") is not None, where)
+                raise ConfigError(f"{place}: {exc}") from None
             dt_option = spec.get("dt", "table")
             if dt_option != "table":
                 ps = _entry_dt(where, ps, dt_option, protocol, overrides)
@@ -194,8 +236,13 @@ class Campaign:
                 bad = [r for r in rates if not (r > 0 and math.isfinite(r))]
                 if bad:
                     raise ConfigError(f"{where}.rates: shear rates must be > 0, got {bad}")
-                if len({format_rate(r) for r in rates}) != len(rates):
-                    raise ConfigError(f"{where}.rates: repeated rate in {rates}")
+                for r in rates:
+                    check_rate(r, f"{where}.rates")
+                names = [format_rate(r) for r in rates]
+                if len(set(names)) != len(rates):
+                    twice = sorted({n for n in names if names.count(n) > 1})
+                    raise ConfigError(f"{where}.rates: repeated rate in {rates} (folder "
+                                      f"{', '.join('rate~' + n for n in twice)} twice)")
             else:
                 if rates:
                     raise ConfigError(f"{where}.rates: a quasistatic entry takes no rates "
@@ -278,6 +325,11 @@ class Campaign:
         return f"--store-every {e.store_every}" + "".join(
             f" --row-analysis '{a.cli_args()}'" for a in e.analyses)
 
+    def parameters_json(self, entry: str) -> str:
+        """``results/{entry}/parameters.json``: the entry's resolved parameter set, readable
+        by ``jamflow simulate --sets-file`` (as ``{entry: {field: value}}``)."""
+        return json.dumps({entry: self.entries[entry].parameters}, indent=1, sort_keys=True)
+
     def run_files(self) -> list[str]:
         return [r.run_file for r in self.runs()]
 
@@ -293,6 +345,32 @@ class Campaign:
     def diagnostics(self) -> list[str]:
         return [f"{r.dir}/{self.entries[r.entry].analyses[0].key}/diagnostics.png"
                 for r in self.runs()]
+
+
+def _field_place(exc: ValueError, set_name, user_sets: dict, overrides: dict,
+                 entry_n: bool, where: str | None = None) -> str:
+    """The config key a parameter-set error is about: ``campaign.E.overrides.phi``,
+    ``campaign.E.N``, ``sets.X.phi`` (the set, or the base set it inherits from, that gave
+    the field), or ``campaign.E.set`` when the error names no field."""
+    named_set = re.match(r"extra set '([^']+)'", str(exc))
+    m = re.search(r"field '(\w+)'", str(exc))
+    if named_set and not m:
+        return f"sets.{named_set.group(1)}"
+    if m:
+        name = m.group(1)
+        if where is not None and name in overrides:
+            return f"{where}.overrides.{name}"
+        if where is not None and name == "N" and entry_n:
+            return f"{where}.N"
+        current = str(set_name)
+        for _ in range(len(user_sets) + 1):
+            spec = user_sets.get(current)
+            if not isinstance(spec, dict):
+                break
+            if name in spec:
+                return f"sets.{current}.{name}"
+            current = spec.get("base")
+    return f"{where}.set" if where is not None else f"sets.{set_name}"
 
 
 def _entry_dt(where: str, ps, option, protocol: str, overrides: dict):

@@ -55,6 +55,9 @@ DISK_TANGENTIAL_INVERSE_MASS = 3.0
 
 #: Table I's MD time step (every row)
 TABLE_I_DT = 0.002
+#: the packing fraction of hexagonal close packing, the densest of equal disks in 2D,
+#: pi / (2 sqrt 3) = 0.9069: a set's phi must lie below it
+PHI_HEXAGONAL = math.pi / (2 * math.sqrt(3))
 #: The preparation's time step by default: Table I's dt
 PREP_DT = TABLE_I_DT
 
@@ -331,8 +334,10 @@ class ParameterSet:
             bad("N", "must be at least 2")
         if self.N % 2:
             bad("N", "must be even (a 50:50 bidisperse mixture)")
-        if not 0 < self.phi < 1:
-            bad("phi", "must lie in (0, 1)")
+        if not 0 < self.phi < PHI_HEXAGONAL:
+            bad("phi", f"must lie in (0, {PHI_HEXAGONAL:.4f}): pi / (2 sqrt 3) = "
+                f"{PHI_HEXAGONAL:.4f} is the hexagonal close packing of disks in 2D, and "
+                "disordered packings jam far below it (about 0.84 here)")
         for name in ("k_n", "k_t", "dt", "rho", "d_small", "delta_gamma"):
             if not getattr(self, name) > 0:
                 bad(name, "must be positive")

@@ -6,15 +6,20 @@ import os
 import sys
 
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import validate
 
 from jamflow import resources as jr
 from jamflow.campaign import Campaign, ConfigError
+from jamflow.configschema import ConfigSchemaError, load_yaml, validate_config
 
-validate(config, workflow.source_path("../schemas/config.schema.yaml"))
+# jamflow's validation, as `jamflow plan` does it: schema defaults fill only what the user left
+# out (never inside 'sets:' or 'overrides'), every parameter field is checked wherever it
+# appears, and a key given twice in a config file is an error (jamflow.configschema)
 try:
+    for _configfile in getattr(workflow, "configfiles", None) or []:
+        load_yaml(_configfile)
+    validate_config(config, workflow.source_path("../schemas/config.schema.yaml"))
     CAMPAIGN = Campaign.from_config(config)
-except ConfigError as exc:
+except (ConfigError, ConfigSchemaError) as exc:
     raise WorkflowError(f"invalid config: {exc}") from None
 
 
@@ -134,6 +139,6 @@ def pseudo_variant_args(wildcards):
 def write_parameters(path, log_path, entry):
     """The resolved parameter set of an entry, readable by `jamflow simulate --sets-file`."""
     with open(path, "w") as fh:
-        json.dump({entry: CAMPAIGN.entry(entry).parameters}, fh, indent=1, sort_keys=True)
+        fh.write(CAMPAIGN.parameters_json(entry))
     with open(log_path, "w") as fh:
         print(f"parameters of {entry} -> {path}", file=fh)

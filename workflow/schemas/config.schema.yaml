@@ -16,11 +16,19 @@ properties:
     description: >
       Extra parameter sets, or replacements of Table I's I-IV and the frictionless F0.
       Each maps a new name to fields of jamflow.params.ParameterSet; 'base: II' inherits the
-      rest from a known set.
+      rest from a known set. Every field is checked as under an entry's 'overrides' (the
+      same types, ranges and choices), and no default is filled in: what a set leaves out
+      comes from its base.
     type: object
     default: {}
     additionalProperties:
       type: object
+      x-parameter-fields: true
+      properties:
+        base:
+          description: "The set (built-in, or earlier under 'sets') whose other fields this one inherits."
+          type: string
+          x-local: true
   campaign:
     description: "The campaign entries. The entry name is the directory under results/."
     type: object
@@ -67,9 +75,14 @@ properties:
           type: number
           exclusiveMinimum: 0
         overrides:
-          description: "Any other field of the parameter set, e.g. {phi: 0.82, eta: 0.5}."
+          description: >
+            Any other field of the parameter set, e.g. {phi: 0.82, eta: 0.5}. The defaults
+            below are the parameter set's own, shown for reference: they are never filled in
+            (a field left out keeps the value of the entry's set). A field also given at the
+            entry level (N) must agree with it.
           type: object
           default: {}
+          x-parameter-fields: true
           properties:
             relax:
               description: >

@@ -42,46 +42,19 @@ def find_schema(configfile: Path) -> Path | None:
 
 def load_campaign(configfile: Path):
     """The validated :class:`~jamflow.campaign.Campaign` of a config file."""
-    import yaml
-
     from jamflow.campaign import Campaign
+    from jamflow.configschema import load_yaml, validate_config
 
     if not configfile.exists():
         raise FileNotFoundError(f"config file {configfile} does not exist")
-    try:
-        config = yaml.safe_load(configfile.read_text()) or {}
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{configfile}: not valid YAML: {exc}") from None
+    config = load_yaml(configfile) or {}
     if not isinstance(config, dict):
         raise ValueError(f"{configfile}: a config is a mapping of keys, "
                          f"got {type(config).__name__}")
     schema = find_schema(configfile)
     if schema is not None:
-        _validate(config, schema, configfile)
+        validate_config(config, schema, source=f"{configfile} (schema {schema})")
     return Campaign.from_config(config)
-
-
-def _validate(config: dict, schema_path: Path, configfile: Path) -> None:
-    """JSON-schema validation with defaults filled in, as ``snakemake.utils.validate`` does."""
-    import jsonschema
-    import yaml
-
-    schema = yaml.safe_load(schema_path.read_text())
-    validator_cls = jsonschema.validators.validator_for(schema)
-
-    def fill_defaults(validator, properties, instance, sub):
-        for key, spec in properties.items():
-            if isinstance(instance, dict) and "default" in spec:
-                instance.setdefault(key, spec["default"])
-        yield from validator_cls.VALIDATORS["properties"](validator, properties, instance, sub)
-
-    filling = jsonschema.validators.extend(validator_cls, {"properties": fill_defaults})
-    try:
-        filling(schema).validate(config)
-    except jsonschema.ValidationError as exc:
-        where = ".".join(str(p) for p in exc.absolute_path) or "(top level)"
-        raise ValueError(f"{configfile}: {where}: {exc.message} "
-                         f"(schema {schema_path})") from None
 
 
 def run(args: argparse.Namespace) -> int:
