@@ -88,6 +88,14 @@ def test_second_writer_named_holder_and_overwrite_harms_nothing(tmp_path):
         except RunLocked as exc:
             assert "being written by another process" in str(exc)
             assert f"pid {first.pid}" in str(exc)
+        # `jamflow analyze` mid-run: one line, "being written" or the status and frames
+        done = subprocess.run([sys.executable, "-m", "jamflow.cli", "analyze", str(out),
+                               "--out", str(out.with_suffix(".csv")), "--no-progress"],
+                              env=ENV, capture_output=True, text=True, timeout=120)
+        assert done.returncode == 1 and "Traceback" not in done.stderr
+        assert ("being written by another process" in done.stderr
+                or "status 'running'" in done.stderr), done.stderr
+        assert "not a readable HDF5 file" not in done.stderr
         for extra in ((), ("--overwrite",), ("--resume",)):
             second = _simulate(2, out, *extra)
             rc = second.wait(timeout=120)

@@ -250,3 +250,43 @@ def test_fuzzed_dumps_give_clean_errors_or_sane_runs(tmp_path_factory, capsys, d
                 assert np.isfinite(fr[key]).all(), key
             assert np.unique(fr["id"]).size == fr["id"].size
             assert (fr["radius"] > 0).all()
+
+
+# ------------------------------------------------------------- partial runs (case 6)
+def _with_state(path: Path, status: str, n_frames: int, error: str | None = None) -> Path:
+    import h5py
+
+    with h5py.File(path, "r+") as h5:
+        h5.attrs["status"] = status
+        h5.attrs["n_frames"] = n_frames
+        if error:
+            h5.attrs["error"] = error
+    return path
+
+
+@pytest.mark.parametrize("status, n, error", [
+    ("running", 2, None),  # killed: its last frames never came
+    ("failed", 0, "run x: LAMMPS failed (exit code 1) on run.in: ERROR: Lost atoms"),
+    ("interrupted", 1, "KeyboardInterrupt: "),
+])
+def test_analyze_names_an_incomplete_run_and_needs_allow_incomplete(
+        tmp_path, capsys, status, n, error):
+    a, c = write_dumps(tmp_path)
+    run = _with_state(_ingest(tmp_path, a, c), status, n, error)
+    csv = tmp_path / "frames.csv"
+    rc = cli_main(["analyze", str(run), "--out", str(csv), "--mu", "1", "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 1 and not csv.exists()
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert f"status '{status}', {n} of 3 frames present" in lines[0]
+    assert "--allow-incomplete" in lines[0] and (error is None or error in lines[0])
+    rc = cli_main(["analyze", str(run), "--out", str(csv), "--mu", "1", "--no-progress",
+                   "--allow-incomplete"])
+    err = capsys.readouterr().err
+    assert rc == 0, err
+    assert f"warning: {run}: status '{status}', {n} of 3 frames present" in err
+    if n:
+        import pandas as pd
+
+        assert len(pd.read_csv(csv)) == n

@@ -17,6 +17,9 @@ def add_arguments(p):
     p.add_argument("--label", action="append", default=[], metavar="KEY=VALUE",
                    help="extra identity column for every row (repeatable)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.add_argument("--allow-incomplete", action="store_true",
+                   help="analyse the frames present of a run whose status is not 'complete' "
+                        "(killed, failed or still running); without it such a run is an error")
 
 
 def parse_labels(items):
@@ -29,10 +32,34 @@ def parse_labels(items):
     return labels
 
 
+def run_state(path: Path) -> tuple[str, str]:
+    """(status, one line naming the status and the frames present) of a run file."""
+    from jamflow.runfile import open_run
+
+    with open_run(path) as run:
+        status = str(run.attrs.get("status", "unknown"))
+        target = run.attrs.get("n_frames_target")
+        error = run.attrs.get("error")
+        n = len(run)
+    frames = f"{n} of {target} frames" if target is not None else f"{n} frames"
+    line = f"{path}: status {status!r}, {frames} present"
+    if error and status != "complete":
+        line += f" ({error})"
+    return status, line
+
+
 def run(args) -> int:
     from jamflow.runanalysis import analyze_run
 
     labels = parse_labels(args.label)
+    status, state = run_state(args.run)
+    if status != "complete":
+        if not args.allow_incomplete:
+            print(f"jamflow analyze: error: {state}; resume or rerun it, or pass "
+                  "--allow-incomplete to analyse the frames present", file=sys.stderr)
+            return 1
+        print(f"jamflow analyze: warning: {state}; analysing them (--allow-incomplete)",
+              file=sys.stderr)
     table = analyze_run(args.run, labels=labels, progress=not args.no_progress,
                         **analysis_options(args))
     args.out.parent.mkdir(parents=True, exist_ok=True)
