@@ -107,15 +107,34 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the child
 
 
 def lammps_error(workdir: Path) -> str | None:
-    """LAMMPS's own ERROR line from the screen output or the log, if there is one."""
+    """LAMMPS's own ERROR line from the screen output or the log, if there is one; a plugin
+    that failed to load (whose fix style is then "unrecognized") is named before it."""
     for name in ("lammps.out", "log.lammps"):
         path = workdir / name
         if not path.exists():
             continue
+        cause = None
         for line in path.read_text(errors="replace").splitlines():
+            if "Open of file" in line and "failed" in line or "plugin" in line.lower() \
+                    and "fail" in line.lower():
+                cause = cause or line.strip()
             if line.startswith("ERROR") or " ERROR: " in line or line.startswith("MPI_ABORT"):
-                return line.strip()
+                return f"{cause}; then {line.strip()}" if cause else line.strip()
     return None
+
+
+def _signal_text(signum: int) -> str:
+    try:
+        name = signal.Signals(signum).name
+    except ValueError:
+        return f"signal {signum}"
+    text = f"signal {signum} ({name})"
+    if name in ("SIGBUS", "SIGSEGV", "SIGILL"):
+        text += (": LAMMPS crashed, e.g. on a damaged shared library such as a truncated "
+                 "damping plugin (jamflow.simulate.plugin verifies its cache before use)")
+    elif name == "SIGKILL":
+        text += ": killed (out of memory, a time limit, or by hand)"
+    return text
 
 
 def lammps_version(workdir: Path) -> str:
@@ -164,8 +183,8 @@ def run_lammps(input_text: str, input_name: str, workdir: Path, label: str, rank
                 signal.signal(signal.SIGTERM, previous)
     rc = proc.returncode
     if rc != 0:
-        err = lammps_error(workdir) or "no ERROR line (killed?)"
-        how = f"signal {-rc}" if rc < 0 else f"exit code {rc}"
+        err = lammps_error(workdir) or "no ERROR line"
+        how = _signal_text(-rc) if rc < 0 else f"exit code {rc}"
         raise SimulationError(
             f"run {label}: LAMMPS failed ({how}) on {input_name}: {err} "
             f"[see {workdir / 'lammps.out'}]"

@@ -4,6 +4,7 @@ that continued it."""
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -37,10 +38,31 @@ def run_attrs(ps: ParameterSet, seed: int, plan: Plan, workdir: Path, **extra: A
         "workdir": str(workdir),
     }
     attrs.update(extra)
+    attrs.update(damping_attrs(attrs.get("lammps_input") or ""))
     return attrs
 
 
+_FALLBACK = re.compile(r"^# atom-style variables: fix damp/affine is not available \((.*)\)$",
+                       re.MULTILINE)
+
+
+def damping_attrs(text: str) -> dict[str, str]:
+    """How a LAMMPS input damps (``damping_implementation``: ``plugin`` (fix damp/affine),
+    ``variables`` (atom-style, the fallback) or ``native`` (fix viscous alone: absolute
+    damping, or no shear)) and, for the fallback, why (``damping_fallback``, "" otherwise)."""
+    if re.search(r"^fix\s+\S+\s+\S+\s+damp/affine", text, re.MULTILINE):
+        impl = "plugin"
+    elif "v_dampx" in text or "v_wdamp" in text:
+        impl = "variables"
+    else:
+        impl = "native"
+    m = _FALLBACK.search(text)
+    return {"damping_implementation": impl, "damping_fallback": m.group(1) if m else ""}
+
+
 def record_continuation(writer: RunWriter, text: str) -> None:
-    """Keep a LAMMPS input that continues the run (a resume, or frame 0 from a packing)."""
+    """Keep a LAMMPS input that continues the run (a resume, or frame 0 from a packing), and
+    how it damps (:func:`damping_attrs`: a resume may differ from the start)."""
     inputs = json.loads(writer.h5.attrs.get("lammps_resume_inputs", "[]"))
-    writer.set_attrs(lammps_resume_inputs=inputs + [text], status="running")
+    writer.set_attrs(lammps_resume_inputs=inputs + [text], status="running",
+                     **damping_attrs(text))
