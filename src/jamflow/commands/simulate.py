@@ -25,10 +25,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--packing", default=None,
                    help="start from this prepared packing (from `jamflow prepare`) instead of "
                         "preparing one")
-    p.add_argument("--out", required=True, help="run file to write (HDF5)")
+    p.add_argument("--out", required=True,
+                   help="run file to write (HDF5); its writer holds OUT.lock, so a second "
+                        "writer of the same file is refused, naming the first")
     p.add_argument("--resume", action="store_true",
                    help="continue an existing run file from its last frame")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing run file")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing run file: the new run is written to "
+                        "OUT-stem.overwrite.h5 and replaces it only once complete")
     p.add_argument("--keep-files", action="store_true",
                    help="keep every frame's dumps and restart files in the work directory")
     p.add_argument("--store-every", type=int, default=1, metavar="K",
