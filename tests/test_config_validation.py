@@ -335,3 +335,20 @@ def test_the_range_property_test_covers_the_schema():
                    "analysis.contacts", "limits.mem_mb", "campaign.E.store_every", "seeds",
                    "analysis.epsilon_scan"):
         assert needle in names, needle
+
+
+def test_an_entrys_analysis_is_checked_as_the_global_one_and_keeps_its_settings():
+    config = {"campaign": {"F0": {"protocol": "quasistatic", "N": 64, "strain_max": 0.02,
+                                  "frame_interval": 0.01,
+                                  "analysis": {"weak_as_sliding": "maybe"}}}}
+    with pytest.raises(ConfigSchemaError, match=r"campaign\.F0\.analysis\.weak_as_sliding: "
+                       "'maybe' is not of type 'boolean'"):
+        campaign_of(config)
+    # the entry's analysis gets no defaults that would hide the global settings
+    config = {"campaign": {"II": {"protocol": "quasistatic", "N": 64, "strain_max": 0.02,
+                                  "frame_interval": 0.01, "analysis": {"k": 3, "l": 3}}},
+              "analysis": {"weak_as_sliding": True, "epsilon_scan": []}}
+    validate_config(config, SCHEMA)
+    assert config["campaign"]["II"]["analysis"] == {"k": 3, "l": 3}
+    (variant,) = Campaign.from_config(config).entry("II").analyses
+    assert variant.weak_as_sliding and (variant.k, variant.l) == (3, 3)

@@ -4,16 +4,17 @@ Both the workflow (``workflow/rules/common.smk``) and ``jamflow plan`` validate 
 :func:`validate_config`, so a config gets the same verdict and the same error in both. It
 differs from ``snakemake.utils.validate`` in two ways:
 
-* **Defaults fill only what the user left out**, and never inside a mapping of parameter-set
-  fields (an object marked ``x-parameter-fields: true`` in the schema: ``sets:`` entries and
-  an entry's ``overrides``). Those defaults document the :class:`~jamflow.params.ParameterSet`
-  fields' own; written into ``overrides`` they would replace what the entry's set (``sets:``,
-  ``base:``) gives.
-* **Every parameter field is checked wherever it appears**: the field specs of every object
-  marked ``x-parameter-fields`` (types, ranges, enums such as the relaxer's) are merged and
-  applied to each such object, so a ``sets:`` entry is checked exactly as ``overrides`` are,
-  whichever of them the schema defines a field in (a key marked ``x-local: true``, such as a
-  set's ``base``, belongs to its own object only).
+* **Defaults fill only what the user left out**, and never in an object marked
+  ``x-fill-defaults: false``: the layers whose fields fall back to a lower layer, not to the
+  schema (``sets:`` entries and an entry's ``overrides`` fall back to the set and its
+  ``base``; an entry's ``analysis`` to the global ``analysis:``). Written into ``overrides``,
+  the defaults, which document the :class:`~jamflow.params.ParameterSet` fields' own, would
+  replace what the entry's set gives.
+* **Every field is checked wherever it appears**: the objects of one ``x-field-group``
+  (``parameters``: ``sets:`` entries and ``overrides``; ``analysis``: the global and each
+  entry's) are each checked with the field specs of all of them (types, ranges, enums such as
+  the relaxer's), whichever of them the schema defines a field in; a property marked
+  ``x-local: true`` (a set's ``base``) belongs to its own object only.
 
 :func:`load_yaml` reads a config file and refuses a key given twice in one mapping (PyYAML
 keeps the last silently), naming both lines.
@@ -25,8 +26,15 @@ import copy
 from pathlib import Path
 from typing import Any
 
-#: the schema keyword that marks a mapping of parameter-set fields
-PARAMETER_FIELDS = "x-parameter-fields"
+#: the schema keyword that puts an object's fields in a group: every object of a group is
+#: checked with the field specs of all of them (``parameters``: a set's fields under ``sets:``
+#: and ``overrides``; ``analysis``: the global ``analysis:`` and an entry's)
+FIELD_GROUP = "x-field-group"
+#: ``x-fill-defaults: false``: the defaults of this object's fields are not filled in (a field
+#: left out takes its value from a lower layer: the entry's set, the global analysis)
+FILL_DEFAULTS = "x-fill-defaults"
+#: ``x-local: true`` on a property: it belongs to its own object, not to the field group
+LOCAL = "x-local"
 
 
 class ConfigSchemaError(ValueError):
@@ -71,43 +79,49 @@ def load_schema(path: str | Path) -> dict:
     return yaml.safe_load(Path(path).read_text())
 
 
-def _marked(schema: Any) -> list[dict]:
-    """Every object schema marked :data:`PARAMETER_FIELDS`, anywhere in ``schema``."""
+def _grouped(schema: Any) -> list[dict]:
+    """Every object schema with a :data:`FIELD_GROUP`, anywhere in ``schema``."""
     found = []
     if isinstance(schema, dict):
-        if schema.get(PARAMETER_FIELDS):
+        if schema.get(FIELD_GROUP):
             found.append(schema)
         for value in schema.values():
-            found += _marked(value)
+            found += _grouped(value)
     elif isinstance(schema, list):
         for value in schema:
-            found += _marked(value)
+            found += _grouped(value)
     return found
 
 
-def parameter_field_specs(schema: dict) -> dict[str, dict]:
-    """The union of the field specs of every :data:`PARAMETER_FIELDS` object (the first
-    definition of a field wins; a field defined twice must be defined alike)."""
-    specs: dict[str, dict] = {}
-    for obj in _marked(schema):
+def field_group_specs(schema: dict) -> dict[str, dict[str, dict]]:
+    """group -> field -> spec: the union of the field specs of every object of each group (a
+    field defined in two objects of a group must be defined alike)."""
+    groups: dict[str, dict[str, dict]] = {}
+    for obj in _grouped(schema):
+        specs = groups.setdefault(obj[FIELD_GROUP], {})
         for name, spec in (obj.get("properties") or {}).items():
-            if spec.get("x-local"):
+            if spec.get(LOCAL):
                 continue  # a key of this object only (e.g. a set's 'base')
             if name in specs and specs[name] != spec:
-                raise ValueError(f"schema: parameter field {name!r} is defined twice, "
-                                 "differently")
+                raise ValueError(f"schema: field {name!r} of group {obj[FIELD_GROUP]!r} is "
+                                 "defined twice, differently")
             specs.setdefault(name, spec)
-    return specs
+    return groups
+
+
+def parameter_field_specs(schema: dict) -> dict[str, dict]:
+    """The specs of the parameter-set fields (group ``parameters``)."""
+    return field_group_specs(schema).get("parameters", {})
 
 
 def effective_schema(schema: dict) -> dict:
-    """``schema`` with every :data:`PARAMETER_FIELDS` object given all the parameter field
-    specs (its own ``properties`` first)."""
+    """``schema`` with every object of a field group given all the group's field specs (its
+    own ``properties`` first)."""
     schema = copy.deepcopy(schema)
-    specs = parameter_field_specs(schema)
-    for obj in _marked(schema):
+    groups = field_group_specs(schema)
+    for obj in _grouped(schema):
         props = obj.setdefault("properties", {})
-        for name, spec in specs.items():
+        for name, spec in groups[obj[FIELD_GROUP]].items():
             props.setdefault(name, copy.deepcopy(spec))
     return schema
 
@@ -131,7 +145,7 @@ def validate_config(config: dict, schema: dict | str | Path, source: str = "conf
     properties = validator_cls.VALIDATORS["properties"]
 
     def fill_defaults(validator, props, instance, sub):
-        if isinstance(instance, dict) and not sub.get(PARAMETER_FIELDS):
+        if isinstance(instance, dict) and sub.get(FILL_DEFAULTS, True):
             for key, spec in props.items():
                 if "default" in spec and key not in instance:
                     instance[key] = copy.deepcopy(spec["default"])

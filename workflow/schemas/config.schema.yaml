@@ -23,7 +23,8 @@ properties:
     default: {}
     additionalProperties:
       type: object
-      x-parameter-fields: true
+      x-field-group: parameters
+      x-fill-defaults: false
       properties:
         base:
           description: "The set (built-in, or earlier under 'sets') whose other fields this one inherits."
@@ -82,7 +83,8 @@ properties:
             entry level (N) must agree with it.
           type: object
           default: {}
-          x-parameter-fields: true
+          x-field-group: parameters
+          x-fill-defaults: false
           properties:
             relax:
               description: >
@@ -144,9 +146,11 @@ properties:
           minimum: 1
           default: 1
         analysis:
-          description: "Overrides of the global 'analysis' settings for this entry."
+          description: "Overrides of the global 'analysis' settings for this entry, checked as those are; a setting left out keeps the global one."
           type: object
           default: {}
+          x-field-group: analysis
+          x-fill-defaults: false
         epsilon_scan:
           description: "Extra mobilization thresholds to analyse (default the global epsilon_scan for quasistatic entries, none otherwise)."
           type: array
@@ -156,6 +160,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
+    x-field-group: analysis
     properties:
       epsilon:
         description: "Mobilization threshold, mobilized when |f_t|/|f_n| > mu - epsilon. null takes the SI's 1e-12 (mu = 1) or 1e-8 (mu = 0.1)."
