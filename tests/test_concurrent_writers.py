@@ -43,10 +43,10 @@ def _wait_for(cond, proc: subprocess.Popen, timeout: float = 120.0) -> None:
         time.sleep(0.02)
 
 
-def _assert_whole_run_of_seed(out: Path, seed: int) -> None:
+def _assert_whole_run_of_seed(out: Path, seed: int, n_frames: int = 3) -> None:
     """The run file is complete and every file of it belongs to ``seed``'s run alone."""
     with open_run(out) as run:
-        assert run.attrs["status"] == "complete" and len(run) == 3
+        assert run.attrs["status"] == "complete" and len(run) == n_frames
         assert run.attrs["seed"] == seed
     work = out.with_name(out.stem + ".lammps")
     ps = get_parameter_set("I", {"N": 64, "prep_anneal_steps": 200})
@@ -57,7 +57,10 @@ def _assert_whole_run_of_seed(out: Path, seed: int) -> None:
 @pytest.mark.slow
 def test_two_simultaneous_writers_one_wins_the_other_touches_nothing(tmp_path):
     out = tmp_path / "s.h5"
-    a, b = _simulate(1, out), _simulate(2, out)  # as `... & ... & wait`
+    # as `... & ... & wait`; 6 frames, so that the winner is surely still at work when the
+    # other reaches the lock (a second or two of Python start-up)
+    longer = ("--strain-max", "0.05")
+    a, b = _simulate(1, out, *longer), _simulate(2, out, *longer)
     results = {seed: (p.wait(timeout=300), p.communicate()) for seed, p in ((1, a), (2, b))}
     codes = {seed: rc for seed, (rc, _) in results.items()}
     assert sorted(codes.values()) == [0, 1], results
@@ -66,7 +69,7 @@ def test_two_simultaneous_writers_one_wins_the_other_touches_nothing(tmp_path):
     err = results[loser][1][1]
     assert "being written by another process" in err and "pid " in err
     assert "Traceback" not in err and "BlockingIOError" not in err
-    _assert_whole_run_of_seed(out, winner)
+    _assert_whole_run_of_seed(out, winner, n_frames=6)
     assert not lock_path(out).exists()  # released by the winner
 
 
