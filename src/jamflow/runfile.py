@@ -336,7 +336,10 @@ class RunWriter:
         # HDF5 1.8's object formats (compact groups) halve the per-frame overhead against the
         # default; not 1.10's, whose superblock marks a killed writer's file as still open
         # for writing (unreadable without h5clear), which would break resuming a killed run
-        h5 = h5py.File(path, "w", libver=("v108", "v108"))
+        try:
+            h5 = h5py.File(path, "w", libver=("v108", "v108"))
+        except OSError as exc:  # e.g. held open by a process that is not jamflow
+            raise ValueError(f"run file {path} cannot be created: {exc}") from None
         h5.attrs["format"] = FORMAT
         h5.attrs["format_version"] = FORMAT_VERSION
         h5.attrs["frame_layout"] = _frame_layout()
