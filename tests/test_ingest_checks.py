@@ -290,3 +290,19 @@ def test_analyze_names_an_incomplete_run_and_needs_allow_incomplete(
         import pandas as pd
 
         assert len(pd.read_csv(csv)) == n
+
+
+def test_ingest_is_refused_while_another_process_writes_the_same_run_file(tmp_path, capsys):
+    import os
+
+    from jamflow.runlock import WriterLock
+
+    a, c = write_dumps(tmp_path)
+    out = tmp_path / "run.h5"
+    with WriterLock(out):  # as `jamflow simulate --out run.h5` would hold it
+        rc = cli_main(["ingest", "--atoms", str(a), "--contacts", str(c), "--out", str(out),
+                       "--overwrite", "--quiet"])
+        err = capsys.readouterr().err
+        assert rc == 1 and f"being written by another process (pid {os.getpid()}" in err
+        assert not out.exists() and not (tmp_path / "run.h5.partial").exists()
+    assert _ingest(tmp_path, a, c).exists()
