@@ -234,10 +234,9 @@ def test_accepted_configs_reach_parameters_json_with_the_users_values(config, tm
     f = tmp_path_factory.mktemp("cfg") / "c.yaml"
     f.write_text(text)
     loaded = load_yaml(f)
-    try:
-        campaign = campaign_of(loaded)
-    except (ConfigError, ConfigSchemaError, ValueError):
-        return  # refused (e.g. relax_dt above the set's stability bound): nothing to reach
+    # every drawn value lies inside its documented range, so the config must be accepted (a
+    # refusal here would also make the check below vacuous)
+    campaign = campaign_of(loaded)
     params = parameters_json(campaign, "E")
     user = config["sets"]["X"]
     entry = config["campaign"]["E"]
