@@ -16,6 +16,7 @@ P_inf), to compare what the relaxers converge to. Prints one table; nothing is s
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import shutil
 import sys
 import tempfile
@@ -30,7 +31,13 @@ from jamflow.forcebalance import frame_balance
 from jamflow.params import get_parameter_set
 from jamflow.runfile import Frame, open_run
 from jamflow.simulate import model_block, qs_step_block, render, run_lammps
-from jamflow.simulate.inputs import at_rest_frame, relax_run, relax_setup
+from jamflow.simulate.inputs import (
+    LAMMPS_TOL_FRACTION,
+    at_rest_frame,
+    balanced,
+    relax_run,
+    relax_setup,
+)
 from jamflow.simulate.prepare import prepare_packing
 from jamflow.simulate.run import run_simulation
 
@@ -83,7 +90,8 @@ def locate_states(set_name: str, N: int, strain_max: float, work: Path) -> tuple
 def step_and_relax_input(ps, restart: Path, k: int, tols=TOLS, step: float = STEP) -> str:
     """LAMMPS input: frame k-1's restart file, one strain step ``step`` (the affine ramp of
     templates/qs_step.in), the relaxer of ``ps`` to each tolerance of ``tols`` in turn (printing
-    the step and the wall clock of each into stages.txt), then the frame at rest (dumped
+    the step and the wall clock of each into stages.txt; each tolerance with the balance test's
+    relative part and force-free floor, :func:`jamflow.simulate.inputs.balanced`), then the frame at rest (dumped
     without a step, as templates/quasistatic.in does). With ``relax: quench_damped`` the
     quench runs to ``relax_handoff`` in the first stage; later stages find it there and go on
     with damped dynamics."""
@@ -94,7 +102,8 @@ def step_and_relax_input(ps, restart: Path, k: int, tols=TOLS, step: float = STE
              f"timestep {ps.relax_timestep!r}", "shell date +%s.%N > t0.txt"]
     for n, tol in enumerate(tols):
         stage = f"s{n}"
-        lines += [f"variable conv equal (v_fm<{tol!r})&&(v_tm<{tol!r})",
+        staged = dataclasses.replace(ps, qs_tol=tol / LAMMPS_TOL_FRACTION)
+        lines += [f"variable conv equal {balanced(staged)}",
                   f"variable rstart{stage} equal ${{rstart}}", relax_run(ps, stage),
                   f'print "STAGE {tol!r} $(step-v_rstart) $(v_conv)" append stages.txt',
                   "shell date +%s.%N >> stages.txt"]

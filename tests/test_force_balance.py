@@ -65,7 +65,8 @@ def test_three_disk_chain_in_balance_and_not():
     assert not b.balanced(1e-9)
     meta = balance_meta(dict(radius=radius, ci=ci[:0], cj=cj[:0], fn=fn[:0],
                              ft=np.zeros((0, 2)), branch=branch[:0]), 1e-9)
-    assert meta == {"fmax_contacts": 0.0, "tmax_contacts": 0.0, "force_balanced": True}
+    assert meta == {"fmax_contacts": 0.0, "tmax_contacts": 0.0, "fscale_contacts": 0.0,
+                    "force_balanced": True}
 
 
 # ---------------------------------------------------------------- parameters
@@ -323,8 +324,8 @@ def test_sliding_contacts_of_a_set_iv_run_sit_on_the_cap(tmp_path, relax):
         mu = run.attrs["params"]["mu"]
         for fr in run:
             assert fr.meta["force_balanced"] and fr.meta["converged"]
-            assert frame_balance(fr.arrays) == Balance(fr.meta["fmax_contacts"],
-                                                       fr.meta["tmax_contacts"])
+            b = frame_balance(fr.arrays)
+            assert (b.fmax, b.tmax) == (fr.meta["fmax_contacts"], fr.meta["tmax_contacts"])
             net = fr.network
             bearing = np.hypot(net.fn, net.ft_magnitude) >= 1e-7
             ratio = net.ft_magnitude[bearing] / (mu * np.abs(net.fn[bearing]))

@@ -7,6 +7,7 @@ import pytest
 
 from jamflow.dumps import build_frame, read_dump
 from jamflow.mobilization import mobilized_contacts
+from jamflow.params import get_parameter_set
 from jamflow.simulate import model_block, run_lammps
 from jamflow.simulate.inputs import protocol_block
 from jamflow.simulate.plan import make_plan
@@ -260,3 +261,43 @@ def test_a_contact_sliding_when_the_relaxer_stops_stays_on_the_cap(tmp_path, v):
     cap = ps.mu * fn_old
     assert ft_old[1] == pytest.approx(np.clip(-cap + damping, -cap, cap), rel=1e-2)
     assert (ft_old[1] > 0) == (v == 0.05)
+
+
+@pytest.mark.parametrize("v", [0.001, 0.02])
+def test_default_relaxer_at_its_step_cap_leaves_a_sliding_contact_on_the_cap(tmp_path, v):
+    from jamflow.simulate.inputs import at_rest_frame, relax_run, relax_setup
+
+    # set IV's default relaxer, damped dynamics with contact damping, driven through its whole
+    # relaxation with the two disks still sliding past each other (fix move), so it never
+    # converges and ends on its step cap: the tail without contact damping must still run, or
+    # the spring stays the cap minus the damping force m_eff eta_t 2v (slow: 4 % of the cap
+    # mu k_n 0.01 = 1e-3; fast: 104 %, the spring reversed). The frame at rest then has the contact on the cap, in
+    # its own direction, and LAMMPS reports the relaxation not converged.
+    ps = get_parameter_set("IV", {"qs_max_steps": 20})
+    assert ps.relax == "damped"
+    damping = ps.eta_t * np.prod(ps.masses) / sum(ps.masses) * 2 * v
+    assert (0.03 < damping / (ps.mu * ps.k_n * 0.01) < 0.1) == (v == 0.001)
+    assert (damping > ps.mu * ps.k_n * 0.01) == (v == 0.02)
+    atoms = [dict(type=1, x=4.0, y=5.0), dict(type=2, x=5.19, y=5.0)]
+    text = "\n".join([
+        particles_input(ps, atoms), relax_setup(ps), "unfix integ", "group small id 1",
+        "group large id 2", f"fix drive1 small move linear 0.0 {v!r} 0.0",
+        f"fix drive2 large move linear 0.0 {-v!r} 0.0", "variable rstart equal $(step)",
+        f"timestep {ps.relax_timestep!r}", relax_run(ps, ""),
+        'print "RELAXED $(step-v_rstart) $(v_conv)" file relaxed.txt',
+        "unfix drive1", "unfix drive2", "fix integ all nve/sphere disc", at_rest_frame("0"),
+    ]) + "\n"
+    (tmp_path / "frames").mkdir(parents=True)
+    run_lammps(text, "cap.in", tmp_path, label=f"capped damped relaxation {tmp_path.name}")
+    _, steps, conv = (tmp_path / "relaxed.txt").read_text().split()
+    assert float(conv) == 0.0  # not balanced: the frame would be flagged
+    assert int(steps) >= ps.qs_max_steps
+    atoms_block = next(read_dump(tmp_path / "frames" / "atoms.0.dump"))
+    contacts = next(read_dump(tmp_path / "frames" / "contacts.0.dump"))
+    a = build_frame(atoms_block, contacts, 0, 0.0).arrays
+    assert a["ci"].size == 1
+    sign = 1.0 if a["id"][a["ci"][0]] == 1 else -1.0
+    ft, fn = sign * a["ft"][0], a["fn"][0]
+    assert fn > 0
+    assert abs(np.linalg.norm(ft) - ps.mu * fn) <= 1e-12 * ps.mu * fn
+    assert ft[1] < -0.99 * np.linalg.norm(ft)  # against the small disk's motion (+y)

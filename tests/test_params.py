@@ -207,10 +207,13 @@ def test_schema_override_defaults_are_the_parameter_set_defaults():
                  ["overrides"]["properties"])
     defaults = {f: getattr(BUILTIN_SETS["IV"], f) for f in overrides}
     assert {"relax", "relax_handoff", "relax_damped_steps", "relax_dt", "qs_tol"} <= set(defaults)
+    # relax has no schema default: each set has its own (damped for III and IV, quench for
+    # the others), which a default filled in by snakemake would override
+    assert "default" not in overrides["relax"]
+    assert tuple(overrides["relax"]["enum"]) == RELAX_METHODS
     for name, spec in overrides.items():
-        assert spec["default"] == defaults[name], name
-        if "enum" in spec:
-            assert tuple(spec["enum"]) == RELAX_METHODS
+        if name != "relax":
+            assert spec["default"] == defaults[name], name
 
 
 def test_finite_rate_frame_interval_rounds_to_whole_steps():

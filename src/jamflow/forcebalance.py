@@ -10,6 +10,15 @@ Torque arm: LAMMPS's ``pair granular`` applies the tangential force at the dista
 ``r_i - delta/2`` from the centre of disk i (``delta`` the overlap), so the contact torque on i
 is ``(r_i - delta/2) * (n x f_t)`` with ``n`` the unit branch vector i -> j and ``f_t`` the
 tangential force on i; disk j gets ``(r_j - delta/2) * (n x f_t)`` (force and arm both flip).
+
+Balance relative to the force scale (issue 24): a frame whose residual forces sit at ``qs_tol``
+while its contact forces are barely larger is not in balance, it is an unfinished relaxation
+(set II at P ~ 1e-8 was called rigid that way). So :meth:`Balance.balanced` asks for max|F| and
+max|T| below ``tol`` *and* below ``rel`` (:data:`jamflow.params.QS_TOL_REL`, 0.01) x the mean
+normal contact force (torques: x that force times the small radius), or for a frame that is
+unambiguously force-free: every contact's normal force below ``tol`` (then max|F| <= z tol).
+LAMMPS's stopping test is the same expression at half of each threshold
+(:func:`jamflow.simulate.inputs.balanced`).
 """
 
 from __future__ import annotations
@@ -19,15 +28,38 @@ from dataclasses import dataclass
 import numpy as np
 
 
+#: the relative tolerance when none is given (:data:`jamflow.params.QS_TOL_REL`)
+DEFAULT_REL = 0.01
+
+
 @dataclass(frozen=True)
 class Balance:
-    """The largest net contact force and torque of a frame (0 for a frame with no contacts)."""
+    """The largest net contact force and torque of a frame (0 for a frame with no contacts),
+    with its force scale: ``fscale`` the mean normal contact force, ``fcmax`` the largest
+    |normal contact force| and ``arm`` the small radius (the torque scale is fscale * arm)."""
 
     fmax: float
     tmax: float
+    fscale: float = 0.0
+    fcmax: float = 0.0
+    arm: float = 0.5
 
-    def balanced(self, tol: float) -> bool:
-        return bool(self.fmax < tol and self.tmax < tol)
+    def force_free(self, tol: float) -> bool:
+        """Every contact's normal force below ``tol``."""
+        return bool(self.fcmax < tol)
+
+    def relative(self) -> tuple[float, float]:
+        """max|F| / fscale and max|T| / (fscale arm) (inf without a force scale)."""
+        if not self.fscale > 0:
+            return float("inf"), float("inf")
+        return self.fmax / self.fscale, self.tmax / (self.fscale * self.arm)
+
+    def balanced(self, tol: float, rel: float = DEFAULT_REL) -> bool:
+        """Below ``tol`` and (below ``rel`` of the force scale, or force-free)."""
+        if not (self.fmax < tol and self.tmax < tol):
+            return False
+        rf, rt = self.relative()
+        return bool((rf < rel and rt < rel) or self.force_free(tol))
 
 
 def contact_sums(radius: np.ndarray, ci: np.ndarray, cj: np.ndarray, fn: np.ndarray,
@@ -68,10 +100,17 @@ def frame_balance(arrays) -> Balance:
     force, torque = frame_contact_sums(arrays)
     fmax = float(np.linalg.norm(force, axis=1).max()) if force.size else 0.0
     tmax = float(np.abs(torque).max()) if torque.size else 0.0
-    return Balance(fmax, tmax)
+    fn = np.asarray(arrays["fn"], dtype=float)
+    radius = np.asarray(arrays["radius"], dtype=float)
+    return Balance(fmax, tmax, fscale=float(fn.mean()) if fn.size else 0.0,
+                   fcmax=float(np.abs(fn).max()) if fn.size else 0.0,
+                   arm=float(radius.min()) if radius.size else 0.5)
 
 
-def balance_meta(arrays: dict[str, np.ndarray], tol: float) -> dict[str, float | bool]:
-    """The frame-meta entries ``fmax_contacts``, ``tmax_contacts`` and ``force_balanced``."""
+def balance_meta(arrays: dict[str, np.ndarray], tol: float,
+                 rel: float = DEFAULT_REL) -> dict[str, float | bool]:
+    """The frame-meta entries ``fmax_contacts``, ``tmax_contacts``, ``fscale_contacts`` (the
+    mean normal contact force) and ``force_balanced`` (:meth:`Balance.balanced`)."""
     b = frame_balance(arrays)
-    return {"fmax_contacts": b.fmax, "tmax_contacts": b.tmax, "force_balanced": b.balanced(tol)}
+    return {"fmax_contacts": b.fmax, "tmax_contacts": b.tmax, "fscale_contacts": b.fscale,
+            "force_balanced": b.balanced(tol, rel)}

@@ -37,6 +37,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+from jamflow import relaxers
+
 #: Largest dt * omega_max allowed, omega_max an upper bound on the fastest linear mode of a
 #: packing's contact springs: velocity Verlet is unstable at dt * omega = 2, so a margin of at
 #: least 2. On relaxed frames the real fastest mode is 0.63-0.67 of the bound
@@ -46,9 +48,6 @@ DT_OMEGA_CONTACT = 1.0
 #: step multiplies a damped velocity by 1 - dt * rate, so at most 1 it never reverses (it is
 #: unstable at 2), a margin of 2 on an upper bound of the rate, as for the contact modes
 DAMPING_DT_PRODUCT = 1.0
-#: dt * (damping rate) of damped relaxation's default time step (``relax_dt = 0``): a step
-#: keeps at least half the velocity, so the damped phase creeps as the SI's dynamics do
-DAMPED_RELAX_DT_PRODUCT = 0.5
 #: 1/m + R^2/I of a disk for the tangential contact mode, in units of 1/m (I = m R^2 / 2): a
 #: tangential spring stretches with the centres' motion and with both spins
 DISK_TANGENTIAL_INVERSE_MASS = 3.0
@@ -58,11 +57,17 @@ TABLE_I_DT = 0.002
 #: The preparation's time step by default: Table I's dt
 PREP_DT = TABLE_I_DT
 
-#: Relaxers of a quasi-static strain step (field ``relax``).
-RELAX_METHODS = ("quench", "damped", "quench_damped")
+#: Relaxers of a quasi-static strain step (field ``relax``): the registry's names
+RELAX_METHODS = relaxers.names()
 #: ``relax_dt = 0`` relaxes each phase at this fraction of its stability bound (quench: 0.094
 #: for sets I and II, 0.133 for IV, 0.163 for F0; damped dynamics 0.0126, 0.133, 0.0155)
-RELAX_DT_FRACTION = 0.9
+RELAX_DT_FRACTION = relaxers.RELAX_DT_FRACTION
+#: dt * (damping rate) of damped relaxation's default time step (``relax_dt = 0``)
+DAMPED_RELAX_DT_PRODUCT = relaxers.DAMPED_RELAX_DT_PRODUCT
+#: A frame is balanced when max|F| and max|T| are below ``qs_tol`` and also below this
+#: fraction of its mean normal contact force (torques: of that force times the small radius),
+#: or when every contact force is below ``qs_tol`` (:mod:`jamflow.forcebalance`)
+QS_TOL_REL = 0.01
 
 
 @dataclass(frozen=True)
@@ -100,12 +105,16 @@ class ParameterSet:
     # --- quasi-static protocol ---
     qs_ramp_steps: int = 10
     qs_tol: float = 1e-9
+    #: and a frame is balanced only when max|F|, max|T| are also below this fraction of its
+    #: mean normal contact force (or every contact force is below ``qs_tol``: force-free)
+    qs_tol_rel: float = QS_TOL_REL
     qs_max_steps: int = 1_000_000
     qs_check_every: int = 10
-    #: relaxation of a quasi-static step: "quench" (no global and no contact damping; v and
-    #: omega of every disk are zeroed whenever the global power F.v + T.omega turns negative),
-    #: "damped" (the SI's damped dynamics, eqs. 7-8, then a tail without contact damping) or
-    #: "quench_damped" (the quench down to ``relax_handoff`` x P, then "damped" to ``qs_tol``)
+    #: relaxer of a quasi-static strain step, a name of :mod:`jamflow.relaxers`: "quench" (no
+    #: global and no contact damping; v and omega of every disk are zeroed whenever the global
+    #: power F.v + T.omega turns negative), "damped" (the SI's damped dynamics, eqs. 7-8, then a
+    #: tail without contact damping; the default of the built-in sets III and IV) or
+    #: "quench_damped" (the quench down to ``relax_handoff`` x P, then "damped")
     relax: str = "quench"
     #: MD time step of the relaxation (the strain ramp stays at dt), at most
     #: :attr:`relax_dt_max`, used by every phase; 0 (the default) means RELAX_DT_FRACTION of
@@ -231,14 +240,16 @@ class ParameterSet:
         that ``benchmarks/dt_convergence.py`` answers."""
         return self.rot_damping == "absolute"
 
+    @property
+    def relaxer(self):
+        """The :class:`jamflow.relaxers.Relaxer` of ``relax`` (ValueError naming the key)."""
+        return relaxers.get(self.relax)
+
     def relax_dt_bounds(self) -> dict[str, float]:
-        """Named bounds on ``relax_dt``: the contact springs alone for a quench (which relaxes
-        with neither global nor contact damping); for the relaxers with a damped phase (a
-        given ``relax_dt`` is used by both phases of quench_damped) every term, the
-        rotational global damping included, which damped relaxation integrates explicitly."""
-        if self.relax == "quench":
-            return self.contact_mode_dt_bounds()
-        return self.dt_bounds(rotational=True)
+        """Named bounds on a given ``relax_dt``, the relaxer's own (the contact springs alone
+        for a quench; every term, the rotational global damping included, for a relaxer with a
+        damped phase)."""
+        return self.relaxer.dt_bounds(self)
 
     @property
     def relax_dt_max(self) -> float:
@@ -247,21 +258,14 @@ class ParameterSet:
 
     @property
     def quench_timestep(self) -> float:
-        """MD time step of a quench (``relax: quench`` and the first phase of quench_damped):
-        ``relax_dt``, or for 0 RELAX_DT_FRACTION of the contact springs' bound."""
-        if self.relax_dt > 0:
-            return self.relax_dt
-        return RELAX_DT_FRACTION * min(self.contact_mode_dt_bounds().values())
+        """MD time step of a quench (``relax: quench`` and the first phase of quench_damped)."""
+        return relaxers.get("quench").timestep(self)
 
     @property
     def damped_timestep(self) -> float:
         """MD time step of damped dynamics (``relax: damped`` and the second phase of
-        quench_damped): ``relax_dt``, or for 0 RELAX_DT_FRACTION of the smallest bound with
-        every damping term at :data:`DAMPED_RELAX_DT_PRODUCT`, the rotational one included."""
-        if self.relax_dt > 0:
-            return self.relax_dt
-        bounds = self.dt_bounds(rotational=True, product=DAMPED_RELAX_DT_PRODUCT)
-        return RELAX_DT_FRACTION * min(bounds.values())
+        quench_damped)."""
+        return relaxers.get("damped").timestep(self)
 
     @property
     def prep_timestep(self) -> float:
@@ -279,9 +283,8 @@ class ParameterSet:
 
     @property
     def relax_timestep(self) -> float:
-        """The time step the relaxation starts with: :attr:`damped_timestep` for damped
-        dynamics, else :attr:`quench_timestep`."""
-        return self.damped_timestep if self.relax == "damped" else self.quench_timestep
+        """The time step the relaxation starts with (the relaxer's)."""
+        return self.relaxer.timestep(self)
 
     @property
     def damping_rate_max(self) -> float:
@@ -371,10 +374,12 @@ class ParameterSet:
             bad("prep_dt", f"must lie in [0, {self.prep_dt_max:.4g}] (the stability bound, "
                 f"{_bounds_text(self.dt_bounds(rotational=True))}; 0: the default)")
         if self.relax not in RELAX_METHODS:
-            bad("relax", f"must be one of {', '.join(map(repr, RELAX_METHODS))}")
-        if not self.relax_handoff > 0:
-            bad("relax_handoff", "must be positive (the quench hands over to damped dynamics "
-                "at max|F|, max|T| below relax_handoff x the pressure)")
+            bad("relax", f"must be one of {', '.join(map(repr, RELAX_METHODS))} (the relaxers "
+                "of jamflow.relaxers)")
+        for name, why in self.relaxer.validate(self):
+            bad(name, why)
+        if not 0 < self.qs_tol_rel < 1:
+            bad("qs_tol_rel", "must lie in (0, 1)")
         if self.relax_dt > self.relax_dt_max:
             bad("relax_dt", f"is above the stability bound {self.relax_dt_max:.4g} of "
                 f"relax = {self.relax!r} ({_bounds_text(self.relax_dt_bounds())})")
@@ -486,6 +491,11 @@ BUILTIN_SETS: dict[str, ParameterSet] = {
     "IV": _table_row("IV", 1.0, 1.0, 1e-3, 0.1, 0.1, 0.1, 0.83, 4096,
                      "Table I row IV: mu = 0.1 quasi-static shear"),
 }
+# mu = 0.1: the SI's damped dynamics relax a quasi-static step (at their stability bound,
+# 0.133 for IV, shown equivalent to Table I's 0.002: benchmarks/relax_dt_equivalence.py); the
+# quench leaves n_m 0.38 lower (benchmarks/relax_compare.py)
+for _name in ("III", "IV"):
+    BUILTIN_SETS[_name] = dataclasses.replace(BUILTIN_SETS[_name], relax="damped")
 BUILTIN_SETS["F0"] = dataclasses.replace(
     BUILTIN_SETS["II"], name="F0", mu=0.0, phi=0.84,
     description="frictionless (mu = 0) at phi = 0.84, otherwise set II",

@@ -16,6 +16,7 @@ import pandas as pd
 
 from jamflow.analysis import AnalysisParams, FrameAnalysis
 from jamflow.forcebalance import balance_meta
+from jamflow.params import QS_TOL_REL
 from jamflow.pseudofrictional import (
     DEFAULT_PSEUDO_RULE,
     PSEUDO_EPSILON,
@@ -136,7 +137,9 @@ def relaxation_columns(fmeta: dict, arrays: dict, params: dict) -> dict:
     if "fmax_contacts" in fmeta:
         out = {key: fmeta[key] for key in ("fmax_contacts", "tmax_contacts", "force_balanced")}
     else:
-        out = balance_meta(arrays, float(params.get("qs_tol", 1e-9)))
+        out = balance_meta(arrays, float(params.get("qs_tol", 1e-9)),
+                           float(params.get("qs_tol_rel", QS_TOL_REL)))
+        out.pop("fscale_contacts")
     out["force_balanced"] = bool(out["force_balanced"])
     out["relax_time"] = float(fmeta.get("relax_time", int(fmeta.get("relax_steps", 0))
                                         * float(params.get("dt", 0.0))))

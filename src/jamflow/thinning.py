@@ -23,6 +23,7 @@ from collections.abc import Sequence
 
 from jamflow.analysis_options import parse_analysis_options
 from jamflow.forcebalance import balance_meta
+from jamflow.params import QS_TOL_REL
 from jamflow.runanalysis import thinned_rows
 from jamflow.runfile import FrameData, RunWriter
 
@@ -82,7 +83,8 @@ class FrameStore:
         if "fmax_contacts" not in frame.meta:
             # the force-balance residuals come from the contacts, which are not kept: record
             # them as the analysis would recompute them (runanalysis.relaxation_columns)
-            tol = float((self.attrs.get("params") or {}).get("qs_tol", 1e-9))
-            frame.meta.update(balance_meta(frame.arrays, tol))
+            params = self.attrs.get("params") or {}
+            frame.meta.update(balance_meta(frame.arrays, float(params.get("qs_tol", 1e-9)),
+                                           float(params.get("qs_tol_rel", QS_TOL_REL))))
         rows = thinned_rows(frame.as_frame(), self.attrs, self.variants)
         self.writer.append(frame, keep_arrays=False, rows=rows)

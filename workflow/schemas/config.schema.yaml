@@ -73,14 +73,15 @@ properties:
           properties:
             relax:
               description: >
-                Relaxer of a quasi-static strain step: quench (springs and Coulomb cap of the
-                contact model alone, no contact or global damping; v and omega zeroed whenever
-                F.v + T.omega < 0), damped (the SI's damped dynamics, eqs. 7-8, then a tail
-                without contact damping) or quench_damped (the quench down to relax_handoff,
-                then damped dynamics with their tail).
+                Relaxer of a quasi-static strain step, a module of jamflow.relaxers (the enum is
+                checked against that registry by tests/test_relaxers.py): quench (springs and
+                Coulomb cap of the contact model alone, no contact or global damping; v and
+                omega zeroed whenever F.v + T.omega < 0), damped (the SI's damped dynamics,
+                eqs. 7-8, then a tail without contact damping, always run; the default of sets
+                III and IV) or quench_damped (the quench down to relax_handoff, then damped
+                dynamics with their tail). Default: the set's own (quench for I, II and F0).
               type: string
-              enum: [quench, damped, quench_damped]
-              default: quench
+              enum: [damped, quench, quench_damped]
             relax_handoff:
               description: >
                 For relax: quench_damped, the quench hands over to damped dynamics once
@@ -107,11 +108,22 @@ properties:
             qs_tol:
               description: >
                 A quasi-static frame is relaxed when max|F| and max|T| of the contact forces and
-                torques are below qs_tol, checked by LAMMPS (at half of it) and again in Python
-                from the stored contacts (frame column force_balanced).
+                torques are below qs_tol and below qs_tol_rel x its mean normal contact force,
+                or when every contact force is below qs_tol; checked by LAMMPS (at half of
+                each) and again in Python from the stored contacts (frame column
+                force_balanced). A frame that reaches qs_max_steps is flagged not balanced.
               type: number
               exclusiveMinimum: 0
               default: 1.0e-9
+            qs_tol_rel:
+              description: >
+                The relative part of the balance test (see qs_tol): max|F| below qs_tol_rel x
+                the mean normal contact force, max|T| below qs_tol_rel x that force x the small
+                radius.
+              type: number
+              exclusiveMinimum: 0
+              exclusiveMaximum: 1
+              default: 0.01
         seeds:
           description: "Seeds for this entry only (default the global 'seeds')."
           type: array

@@ -94,6 +94,11 @@ def read_frame(workdir: Path, tag: str, k: int, marker: dict[str, Any],
     frame = build_frame(atoms, contacts, k, marker["strain"], rho=ps.rho, meta=meta,
                         strain_per_step=strain_per_step)
     frame.meta["n_contacts"] = int(frame.arrays["ci"].size)
-    # the second, independent check: residuals recomputed from the stored contacts
-    frame.meta.update(balance_meta(frame.arrays, ps.qs_tol))
+    # the second, independent check: residuals recomputed from the stored contacts; a
+    # quasi-static relaxation that LAMMPS did not see converge (it hit its step cap) is not
+    # balanced, whatever the recomputed residuals say
+    frame.meta.update(balance_meta(frame.arrays, ps.qs_tol, ps.qs_tol_rel))
+    if marker.get("converged") is not None and float(marker["converged"]) < 0.5 \
+            and marker.get("relax_time") is not None:
+        frame.meta["force_balanced"] = False
     return frame

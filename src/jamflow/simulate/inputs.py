@@ -13,7 +13,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from jamflow import __version__
+from jamflow import __version__, relaxers
 from jamflow.params import ParameterSet
 from jamflow.simulate.plan import Plan, check_seed
 from jamflow.simulate.plugin import damping_plugin, load_command
@@ -317,21 +317,11 @@ def protocol_block(ps: ParameterSet, plan: Plan, first_frame: int, resume_step: 
         frame_strain=float(plan.frame_strain), qs_ramp_steps=ps.qs_ramp_steps,
         qs_tol=float(LAMMPS_TOL_FRACTION * ps.qs_tol), qs_max_steps=ps.qs_max_steps,
         dt=float(ps.dt),
-        relax_dt=float(ps.relax_timestep), relax_label=RELAX_LABELS[ps.relax],
+        relax_dt=float(ps.relax_timestep), relax_label=relax_label(ps),
         relax_setup=relax_setup(ps), relax_run=relax_run(ps, ""),
-        relax_run_again=relax_run(ps, "2", float(ps.dt)),
         qs_step=qs_step_block(ps, plan.frame_strain),
         no_step_frame=0 if first_frame == 0 else -1, at_rest_frame=at_rest_frame("${k}"),
     )
-
-
-RELAX_LABELS = {
-    "quench": "quench: v and omega zeroed whenever F.v + T.omega < 0, no global and no contact "
-              "damping",
-    "damped": "damped dynamics, eqs. 7-8, then a tail without contact damping",
-    "quench_damped": "the quench to max|F|, max|T| < relax_handoff, then damped dynamics, eqs. "
-                     "7-8, and their tail without contact damping",
-}
 
 
 def at_rest_frame(tag: str) -> str:
@@ -340,75 +330,31 @@ def at_rest_frame(tag: str) -> str:
     return render("at_rest_frame", frame_dumps=frame_dumps(1, tag))
 
 
-#: LAMMPS stops a relaxation at this fraction of ``qs_tol``: the independent check in Python
-#: (:mod:`jamflow.forcebalance`) sums the dumped contacts again, in another order, and a frame
-#: relaxed just to the tolerance must not fail it by rounding
+#: LAMMPS stops a relaxation at this fraction of ``qs_tol`` (and of ``qs_tol_rel`` and of the
+#: force-free floor): the independent check in Python (:mod:`jamflow.forcebalance`) sums the
+#: dumped contacts again, in another order, and a frame relaxed just to the tolerance must not
+#: fail it by rounding
 LAMMPS_TOL_FRACTION = 0.5
 
 
-def relax_setup(ps: ParameterSet) -> str:
-    """Lines before the frame loop that set up the relaxer ``ps.relax``."""
+def balanced(ps: ParameterSet) -> str:
+    """LAMMPS expression of :meth:`jamflow.forcebalance.Balance.balanced` at
+    :data:`LAMMPS_TOL_FRACTION` of each threshold, in the variables ``fm`` and ``tm`` (the
+    relaxer's largest force and torque imbalance) and the model block's computes of the normal
+    contact forces (``cfa`` mean, ``cfx`` max, ``cfm`` min): max|F|, max|T| below ``qs_tol``
+    and either below ``qs_tol_rel`` x the mean normal contact force (torques: x its product
+    with the small radius) or every contact force below ``qs_tol`` (force-free)."""
     tol = LAMMPS_TOL_FRACTION * ps.qs_tol
-    trans, rot = damping_blocks(ps, affine=False)
-    if ps.relax == "damped":
-        # the box is at rest while relaxing, so affine damping = absolute damping
-        return (f"{trans}\nvariable        conv equal (v_fm<{tol!r})&&(v_tm<{tol!r})")
-    return render("quench_setup", unfix_rot_damping=_unfix(rot), lammps_tol=float(tol),
-                  quench_done=_quench_done(ps))
+    rel = LAMMPS_TOL_FRACTION * ps.qs_tol_rel
+    arm = ps.d_small / 2
+    return (f"(v_fm<{tol!r})&&(v_tm<{tol!r})&&(((v_fm<{rel!r}*c_cfa)&&"
+            f"(v_tm<{rel * arm!r}*c_cfa))||((c_cfx<{tol!r})&&(c_cfm>{-tol!r})))")
 
 
-def _quench_done(ps: ParameterSet) -> str:
-    """When the quench stops: converged, or for quench_damped at the handoff force ``hand``
-    (templates/relax_quench_damped.in)."""
-    if ps.relax != "quench_damped":
-        return "v_conv"
-    return "(c_qmax[1]<v_hand)&&(c_qmax[2]<v_hand)"
-
-
-def _unfix(block: str) -> str:
+def unfix(block: str) -> str:
     """``unfix`` lines for every fix a LAMMPS block defines (a comment when it has none)."""
     ids = [line.split()[1] for line in block.splitlines() if line.startswith("fix ")]
     return "\n".join(f"unfix           {i}" for i in ids) or "# no fix to remove"
-
-
-def relax_run(ps: ParameterSet, stage: str, dt: float | None = None) -> str:
-    """One relaxation of at most ``qs_max_steps`` steps at the time step ``dt`` (default
-    ``ps.relax_timestep``), set by the caller; ``stage`` names its labels. Each relaxer sets
-    its own contact law, and ends without contact damping. ``quench_damped`` runs its damped
-    phase at min(dt, ``ps.damped_timestep``), at most ``ps.relax_damped_steps`` steps, then if
-    need be its quench again to convergence, and ends back at ``dt``."""
-    dt = ps.relax_timestep if dt is None else dt
-    undamped = contact_law(ps, damped=False)
-    budget = ps.qs_max_steps
-
-    def quench(name: str) -> str:
-        return render("relax_quench", relax_max=budget, stage=name,
-                      undamped_contact_law=undamped)
-
-    def damped(name: str, steps_left: str) -> str:
-        return render("relax_damped", steps_left=steps_left, stage=name,
-                      qs_check_every=ps.qs_check_every,
-                      contact_law=contact_law(ps, damped=True), undamped_contact_law=undamped,
-                      tail_steps=damped_tail_steps(ps, min(dt, ps.damped_timestep)))
-
-    if ps.relax == "quench":
-        return quench(stage)
-    if ps.relax == "damped":
-        return damped(stage, f"{budget}-(step-${{rstart{stage}}})")
-    # the damped phase: at most relax_damped_steps, and at least one step of the budget left
-    # for the quench that finishes if it does not converge
-    own = f"{ps.relax_damped_steps}-(step-${{rstartd{stage}}})"
-    rest = f"{budget - 1}-(step-${{rstart{stage}}})"
-    left = f"ternary({own}<{rest},{own},{rest})"  # LAMMPS's min() is for computes only
-    trans, rot = damping_blocks(ps, affine=False)
-    return render("relax_quench_damped", handoff=float(ps.relax_handoff),
-                  lammps_tol=float(LAMMPS_TOL_FRACTION * ps.qs_tol),
-                  damped_dt=float(min(dt, ps.damped_timestep)),
-                  damped_max=ps.relax_damped_steps, relax_max=budget, stage=stage,
-                  quench=quench(stage), damped=damped(stage, left),
-                  quench_finish=quench(f"f{stage}"), quench_done=_quench_done(ps),
-                  global_damping=f"{trans}\n{rot}",
-                  unfix_global_damping=_unfix(f"{trans}\n{rot}"), dt=float(dt))
 
 
 #: the tail of damped dynamics (no contact damping) runs at least this many contact damping
@@ -423,6 +369,45 @@ def damped_tail_steps(ps: ParameterSet, dt: float) -> int:
     m_eff = max(ps.masses) / 2
     times = [m_eff * ps.eta_n / ps.k_n, m_eff * ps.eta_t / ps.k_t if ps.mu > 0 else 0.0]
     return max(1, math.ceil(DAMPED_TAIL_TIMES * max(times) / dt))
+
+
+class _Kit:
+    """What a relaxer (:mod:`jamflow.relaxers`) renders its LAMMPS lines with."""
+
+    LAMMPS_TOL_FRACTION = LAMMPS_TOL_FRACTION
+    render = staticmethod(render)
+    balanced = staticmethod(balanced)
+    unfix = staticmethod(unfix)
+    damped_tail_steps = staticmethod(damped_tail_steps)
+
+    @staticmethod
+    def contact_law(ps: ParameterSet, damped: bool = True) -> str:
+        return contact_law(ps, damped)
+
+    @staticmethod
+    def damping_blocks(ps: ParameterSet, affine: bool) -> tuple[str, str]:
+        return damping_blocks(ps, affine=affine)
+
+
+KIT = _Kit()
+
+
+def relax_label(ps: ParameterSet) -> str:
+    """The relaxer's one-line description, as the LAMMPS input states it."""
+    return relaxers.get(ps.relax).label
+
+
+def relax_setup(ps: ParameterSet) -> str:
+    """Lines before the frame loop that set up the relaxer ``ps.relax``."""
+    return relaxers.get(ps.relax).setup(ps, KIT)
+
+
+def relax_run(ps: ParameterSet, stage: str, dt: float | None = None) -> str:
+    """One relaxation of at most ``qs_max_steps`` steps at the time step ``dt`` (default
+    ``ps.relax_timestep``), set by the caller; ``stage`` names its labels. Each relaxer sets
+    its own contact law and ends without contact damping (:mod:`jamflow.relaxers`)."""
+    dt = ps.relax_timestep if dt is None else dt
+    return relaxers.get(ps.relax).run(ps, stage, dt, KIT)
 
 
 def qs_step_block(ps: ParameterSet, strain: float) -> str:
