@@ -90,11 +90,11 @@ def locate_states(set_name: str, N: int, strain_max: float, work: Path) -> tuple
 def step_and_relax_input(ps, restart: Path, k: int, tols=TOLS, step: float = STEP) -> str:
     """LAMMPS input: frame k-1's restart file, one strain step ``step`` (the affine ramp of
     templates/qs_step.in), the relaxer of ``ps`` to each tolerance of ``tols`` in turn (printing
-    the step and the wall clock of each into stages.txt; each tolerance with the balance test's
-    relative part and force-free floor, :func:`jamflow.simulate.inputs.balanced`), then the frame at rest (dumped
-    without a step, as templates/quasistatic.in does). With ``relax: quench_damped`` the
-    quench runs to ``relax_handoff`` in the first stage; later stages find it there and go on
-    with damped dynamics."""
+    the step and the wall clock of each into stages.txt; each tolerance with the balance
+    test's relative part and force-free floor, :func:`jamflow.simulate.inputs.balanced`),
+    then the frame at rest (dumped without a step, as templates/quasistatic.in does). With
+    ``relax: quench_damped`` the quench runs to ``relax_handoff`` in the first stage; later
+    stages find it there and go on with damped dynamics."""
     lines = [render("resume", resume_frame=k - 1, resume_step=0, restart_file=str(restart)),
              model_block(ps, thermo_every=10**9), "variable gdot equal 0.0",
              relax_setup(ps), "unfix e2d", "fix e2d all enforce2d",

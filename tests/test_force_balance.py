@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jamflow.forcebalance import Balance, balance_meta, contact_sums, frame_balance
+from jamflow.forcebalance import balance_meta, contact_sums, frame_balance
 from jamflow.params import ParameterSet, get_parameter_set
 from jamflow.runfile import open_run
 from jamflow.simulate import prepare_packing, run_simulation

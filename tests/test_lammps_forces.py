@@ -271,8 +271,9 @@ def test_default_relaxer_at_its_step_cap_leaves_a_sliding_contact_on_the_cap(tmp
     # relaxation with the two disks still sliding past each other (fix move), so it never
     # converges and ends on its step cap: the tail without contact damping must still run, or
     # the spring stays the cap minus the damping force m_eff eta_t 2v (slow: 4 % of the cap
-    # mu k_n 0.01 = 1e-3; fast: 104 %, the spring reversed). The frame at rest then has the contact on the cap, in
-    # its own direction, and LAMMPS reports the relaxation not converged.
+    # mu k_n 0.01 = 1e-3; fast: 104 %, the spring reversed). The frame at rest then has the
+    # contact on the cap, in its own direction, and LAMMPS reports the relaxation not
+    # converged.
     ps = get_parameter_set("IV", {"qs_max_steps": 20})
     assert ps.relax == "damped"
     damping = ps.eta_t * np.prod(ps.masses) / sum(ps.masses) * 2 * v

@@ -27,7 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-
 #: the relative tolerance when none is given (:data:`jamflow.params.QS_TOL_REL`)
 DEFAULT_REL = 0.01
 
