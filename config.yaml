@@ -2,10 +2,11 @@
 #   snakemake --cores 2
 # Table I's sets at N = 256: finite-rate shear at three rates (two seeds each, at the time step
 # the convergence study found converged: dt: converged, docs/guide/timestep.md) and quasi-static
-# shear (four seeds of II to 0.2 and IV to 0.15) in steps of 0.005 (IV: 0.0025), and frictionless
+# shear (four seeds of II to 0.2 and IV to 0.06) in steps of 0.005 (IV: 0.0025), and frictionless
 # (F0 at phi = 0.84 to 0.2, and at 0.82 and 0.80 to 0.5, four seeds each, steps of 0.01), each step
-# relaxed by the quench to max|F|, max|T| < 1e-9 (checked again from the stored contacts:
-# force_balanced in the tables). The full SI campaign, at Table I's dt, is config/paper.yaml.
+# relaxed by the set's relaxer (IV: the SI's damped dynamics at their stability bound; the others:
+# the quench) until balanced: max|F|, max|T| < 1e-9 and < 0.01 x the mean contact force, or every
+# contact force < 1e-9 (checked again from the stored contacts: force_balanced in the tables). The full SI campaign, at Table I's dt, is config/paper.yaml.
 # Every key is described in workflow/schemas/config.schema.yaml.
 
 seeds: [1, 2]
@@ -35,11 +36,11 @@ campaign:
     strain_max: 0.2
     frame_interval: 0.005
   IV:                     # mu = 0.1, quasi-static (SI Figs. 1b, 4, 5a-b): jams within 0.01
-    set: IV
+    set: IV               # relaxed by damped dynamics, ~10x the quench's steps: to 0.06, not 0.15
     protocol: quasistatic
     N: 256
     seeds: [1, 2, 3, 4]
-    strain_max: 0.15
+    strain_max: 0.06
     frame_interval: 0.0025
     analysis:
       weak_as_sliding: true   # SI section V.B
@@ -87,4 +88,4 @@ aggregate:
 
 figures:
   sample_entry: IV
-  sample_frame: 40        # gamma = 0.1: the sample (seed 1) is jammed from 0.0025 to 0.125
+  sample_frame: 20        # gamma = 0.05: the sample (seed 1), jammed

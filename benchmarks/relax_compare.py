@@ -1,15 +1,18 @@
 """Do the quasi-static relaxers reach the same states as the SI's damped dynamics? (issue 17)
 
     python benchmarks/relax_compare.py [--sets IV,II,F0] [--seeds 1,2,3] [--N 128]
-        [--relaxers quench,0.01,0.03,0.1,damped] [--damped-steps 100000] [--no-steps]
-        [--strain-max 0.04] [--frames] [--keep DIR]
+        [--relaxers default,quench,damped:0.033] [--damped-steps 100000] [--no-steps]
+        [--strain-max 0.04] [--ref-qs-tol 1e-9] [--frames] [--keep DIR]
 
-Relaxers (``--relaxers``): ``quench``, a number x for ``relax: quench_damped`` with
+Relaxers (``--relaxers``): ``default`` (the set's own relaxer: damped dynamics for IV, the
+quench for II and F0), ``quench``, a number x for ``relax: quench_damped`` with
 ``relax_handoff = x`` (the quench to max|F|, max|T| < x P, P the pressure before the
 relaxation, then damped dynamics and their tail, at most ``--damped-steps`` of them, else the
-quench finishes) and ``damped`` (eqs. 7-8 at 0.9 of their own stability bound, then the tail
-without contact damping). The last one listed is the
-reference the others are compared with; the quench must be listed first.
+quench finishes), ``damped`` (eqs. 7-8 at 0.9 of their own stability bound, then the tail
+without contact damping) and ``damped:DT`` (the same at ``relax_dt = DT``; ``damped:0.002`` is
+the SI's own protocol). The last one listed is the reference the others are compared with
+(with ``qs_tol = --ref-qs-tol``: set II's damped dynamics reach 1e-7 at best); the "steps"
+start from the states of the first one.
 
 For each set and seed one prepared packing is sheared quasi-statically (set IV in steps of
 0.0025, II and F0 of 0.005, to ``--strain-max``) once with every relaxer: whole runs ("runs":
@@ -63,25 +66,31 @@ P_FINITE = 1e-7
 QUANTITIES = ("Z", "Z_NR", "n_m", "Z_mu", "P_inf")
 #: strain step per set
 STRAIN_STEP = {"IV": 0.0025, "II": 0.005, "F0": 0.005}
-#: step cap of a relaxation with a damped phase (qs_max_steps; a run then tries as many again
-#: at the model's dt)
-DAMPED_CAP = 200_000
+#: step cap of a relaxation (qs_max_steps; there is no retry)
+DAMPED_CAP = 1_000_000
 
 
-def relaxers(spec: str, damped_steps: int) -> dict[str, dict]:
+def relaxers(spec: str, damped_steps: int, ref_tol: float | None = None) -> dict[str, dict]:
     """Label -> parameter overrides of every relaxer of ``spec`` (see the module docstring)."""
     out = {}
     for word in spec.split(","):
-        if word == "quench":
-            out[word] = dict(relax="quench")
+        if word == "default":
+            out[word] = dict(qs_max_steps=DAMPED_CAP)
+        elif word == "quench":
+            out[word] = dict(relax="quench", qs_max_steps=DAMPED_CAP)
         elif word == "damped":
             out[word] = dict(relax="damped", qs_max_steps=DAMPED_CAP)
+        elif word.startswith("damped:"):
+            out[f"damped dt {float(word[7:]):g}"] = dict(
+                relax="damped", relax_dt=float(word[7:]), qs_max_steps=DAMPED_CAP)
         else:
             out[f"quench_damped {float(word):g}"] = dict(
                 relax="quench_damped", relax_handoff=float(word), qs_max_steps=DAMPED_CAP,
                 relax_damped_steps=damped_steps)
-    if next(iter(out)) != "quench" or len(out) < 2:
-        raise SystemExit("--relaxers: list the quench first and at least one other relaxer")
+    if len(out) < 2:
+        raise SystemExit("--relaxers: list at least two relaxers")
+    if ref_tol is not None:
+        out[list(out)[-1]]["qs_tol"] = ref_tol
     return out
 
 
@@ -128,7 +137,7 @@ def per_step(ps, quench_dir: Path, quench: pd.DataFrame, step: float,
         rows.append(dict(finished=finished_by_quench(work),
             frame=k, strain=float(quench.strain[quench.frame == k].iloc[0]),
             relax_steps=stages[0][1] if stages[0][1] is not None else -1,
-            force_balanced=frame_balance(frame.arrays).balanced(ps.qs_tol)
+            force_balanced=frame_balance(frame.arrays).balanced(ps.qs_tol, ps.qs_tol_rel)
             and stages[0][1] is not None,
             pressure=row["pressure"], **{q: row[q] for q in QUANTITIES}))
     return pd.DataFrame(rows)
@@ -143,6 +152,16 @@ def window(t: pd.DataFrame) -> str:
 
 def jammed_balanced(t: pd.DataFrame) -> pd.DataFrame:
     return t[(t.pressure >= P_FINITE) & t.force_balanced.astype(bool) & (t.frame > 0)]
+
+
+def first_jammed(t: pd.DataFrame) -> str:
+    """Per seed, the strain and Z_mu of the first jammed, balanced strained frame."""
+    out = []
+    for seed, g in t.groupby("seed"):
+        j = jammed_balanced(g)
+        out.append(f"{seed}: -" if j.empty else
+                   f"{seed}: {j.strain.iloc[0]:.4g}, {j.Z_mu.iloc[0]:.3f}")
+    return "; ".join(out)
 
 
 def summary(t: pd.DataFrame) -> dict:
@@ -207,11 +226,14 @@ def main(argv=None) -> int:
     ap.add_argument("--sets", default="IV")
     ap.add_argument("--seeds", default="1,2,3")
     ap.add_argument("--N", type=int, default=128)
-    ap.add_argument("--relaxers", default="quench,0.01,0.03,0.1,damped",
-                    help="quench, damped, or a relax_handoff value of quench_damped; the "
-                         "last is the reference")
-    ap.add_argument("--damped-steps", type=int, default=DAMPED_CAP,
-                    help="relax_damped_steps of quench_damped (default: the cap)")
+    ap.add_argument("--relaxers", default="default,quench,damped:0.033",
+                    help="default, quench, damped, damped:DT, or a relax_handoff value of "
+                         "quench_damped; the first gives the states of 'steps', the last is "
+                         "the reference")
+    ap.add_argument("--damped-steps", type=int, default=100_000,
+                    help="relax_damped_steps of quench_damped (its default)")
+    ap.add_argument("--ref-qs-tol", type=float, default=None,
+                    help="qs_tol of the reference (default: the set's, 1e-9)")
     ap.add_argument("--strain-max", type=float, default=0.04)
     ap.add_argument("--no-steps", action="store_true", help="whole runs only")
     ap.add_argument("--frames", action="store_true", help="print every frame")
@@ -219,7 +241,8 @@ def main(argv=None) -> int:
                     "mobilized_at_cap.py --runs DIR/IV.*.h5)")
     args = ap.parse_args(argv)
     seeds = [int(s) for s in args.seeds.split(",")]
-    compared = relaxers(args.relaxers, args.damped_steps)
+    compared = relaxers(args.relaxers, args.damped_steps, args.ref_qs_tol)
+    first = list(compared)[0]
     reference = list(compared)[-1]
     with tempfile.TemporaryDirectory(prefix="relax_compare_") as scratch:
         tmp = Path(args.keep or scratch)
@@ -229,7 +252,7 @@ def main(argv=None) -> int:
             params = {name: get_parameter_set(set_name, dict(o, N=args.N))
                       for name, o in compared.items()}
             runs = {name: [] for name in compared}
-            steps = {name: [] for name in compared if name != "quench"}
+            steps = {name: [] for name in compared if name != first}
             windows = []
             for seed in seeds:
                 packed, row = [], [f"| {seed} |"]
@@ -259,8 +282,8 @@ def main(argv=None) -> int:
                           flush=True)
                 assert all(np.array_equal(packed[0], p) for p in packed[1:])
                 windows.append("".join(row))
-                quench = runs["quench"][-1]
-                quench_dir = tmp / f"{set_name}.{seed}.quench.lammps"
+                quench = runs[first][-1]
+                quench_dir = tmp / f"{set_name}.{seed}.{first.replace(' ', '_')}.lammps"
                 for name in ([] if args.no_steps else steps):
                     s = per_step(params[name], quench_dir, quench, step, tmp / "step")
                     steps[name].append(s.assign(seed=seed))
@@ -270,10 +293,11 @@ def main(argv=None) -> int:
                     for name, ts in runs.items():
                         print(f"\n{set_name} seed {seed} run, {name}:\n"
                               + ts[-1].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
-            ps_q, ps_d = params["quench"], params[reference]
+            dts = ", ".join(f"{n} {p.relax} at {p.relax_timestep:.3g}"
+                            for n, p in params.items())
             print(f"\n## set {set_name}, N = {args.N}, seeds {args.seeds}, strain step {step} "
-                  f"to {args.strain_max}; dt: quench {ps_q.quench_timestep:.3g}, damped "
-                  f"{ps_d.damped_timestep:.3g}; reference: {reference}\n")
+                  f"to {args.strain_max}; relaxers: {dts}; reference: {reference} (qs_tol "
+                  f"{params[reference].qs_tol:g})\n")
             print("| seed | " + " | ".join(f"jammed: {n}" for n in compared) + " |")
             print("|---|" + "---|" * len(compared))
             print("\n".join(windows))
@@ -283,16 +307,20 @@ def main(argv=None) -> int:
                     "total steps"]
             print_table("runs, over each relaxer's jammed and balanced strained frames:",
                         {n: summary(t) for n, t in all_runs.items()}, cols)
+            print("\nfirst jammed (P >= 1e-7) and balanced strained frame per seed "
+                  "(seed: strain, Z_mu):\n")
+            for n, t in all_runs.items():
+                print(f"- {n}: {first_jammed(t)}")
             dcols = ["balanced in both", "jammed differently", "jammed in both", "d n_m",
                      "d Z_mu", "|dlog10 P|", "|d Z_NR|", "|d n_m|", "|d Z_mu|", "|d P_inf|"]
             rows = {n: differences(t, all_runs[reference])
                     for n, t in all_runs.items() if n != reference}
             rows[f"seed-to-seed std ({reference} runs)"] = scatter(all_runs[reference])
-            rows["seed-to-seed std (quench runs)"] = scatter(all_runs["quench"])
+            rows[f"seed-to-seed std ({first} runs)"] = scatter(all_runs[first])
             print_table(f"runs against the {reference} run, frame by frame (d = relaxer - "
                         "reference):", rows, dcols)
             if not args.no_steps:
-                every = {"quench": all_runs["quench"][all_runs["quench"].frame > 0],
+                every = {first: all_runs[first][all_runs[first].frame > 0],
                          **{n: pd.concat(s) for n, s in steps.items()}}
                 key = {n: t.seed.astype(str) + ":" + t.frame.astype(str)
                        for n, t in every.items()}

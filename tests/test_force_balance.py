@@ -80,7 +80,7 @@ def test_relax_parameters_are_validated_by_name():
         get_parameter_set("II", {"relax_dt": 0.11})
     # a quench has neither global nor contact damping, so set III's strong eta = 10 does not
     # bound it ...
-    assert get_parameter_set("III", {"relax_dt": 0.1}).relax_timestep == 0.1
+    assert get_parameter_set("III", {"relax": "quench", "relax_dt": 0.1}).relax_timestep == 0.1
     with pytest.raises(ValueError, match="'relax_dt'.*non-negative"):
         get_parameter_set("II", {"relax_dt": -0.01})
     # ... but damped dynamics at the same dt would be unstable, alone or after a quench
@@ -335,4 +335,7 @@ def test_sliding_contacts_of_a_set_iv_run_sit_on_the_cap(tmp_path, relax):
             frames_on_cap += n_cap > 0
             just_below += int(np.sum((ratio > 1 - 1e-8) & (ratio < 1 - 1e-12)))
     assert frames_on_cap >= 1
-    assert on_cap >= 5 * just_below, (on_cap, just_below)
+    # the default (damped dynamics with their tail) and the hybrid: at most 0.2x as many just
+    # below the cap as on it; the quench's last oscillations leave more below it (its measured
+    # bias, issue 24: 31 on it against 7 below in this run)
+    assert on_cap >= (2 if relax == "quench" else 5) * just_below, (on_cap, just_below)

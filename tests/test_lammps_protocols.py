@@ -8,7 +8,7 @@ import pytest
 
 from jamflow.runfile import open_run
 from jamflow.simulate import qs_step_block, run_simulation
-from jamflow.simulate.inputs import RELAX_LABELS
+from jamflow import relaxers
 from lammps_helpers import dump_and_run, params, particles_input, run_and_load
 
 pytestmark = pytest.mark.slow
@@ -112,11 +112,11 @@ def test_short_quasistatic_run(tmp_path, relax):
     with open_run(out) as run:
         ps = run.attrs["params"]
         _check_frames(run, ps, 4, 1e-3)
-        assert RELAX_LABELS[relax] in run.attrs["lammps_input"]
+        assert relaxers.get(relax).label in run.attrs["lammps_input"]
         for fr in run:
             m = fr.meta
-            # at most qs_max_steps at relax_dt, then as many at the model's dt
-            assert 0 < m["relax_steps"] <= 2 * ps["qs_max_steps"]
+            # at most qs_max_steps at relax_dt (plus the damped tail), and no retry
+            assert 0 < m["relax_steps"] <= ps["qs_max_steps"] + 100
             # the frame is dumped at rest, one step after the relaxation stopped
             assert m["converged"] and m["force_balanced"]
             assert m["fmax"] < ps["qs_tol"] and m["fmax_contacts"] < ps["qs_tol"]

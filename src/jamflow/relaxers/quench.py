@@ -32,9 +32,11 @@ def setup(ps, kit, done: str = "v_conv") -> str:
                       balanced=kit.balanced(ps), quench_done=done)
 
 
-def run(ps, stage: str, dt: float, kit) -> str:
+def run(ps, stage: str, dt: float, kit, check_every: int | None = None) -> str:
+    """``check_every``: steps between tests of when to stop (default ``qs_check_every``: the
+    balance test reads every contact force; quench_damped's handoff test is cheap, 1)."""
     return kit.render("relax_quench", relax_max=ps.qs_max_steps, stage=stage,
-                      qs_check_every=ps.qs_check_every,
+                      qs_check_every=check_every or ps.qs_check_every,
                       undamped_contact_law=kit.contact_law(ps, damped=False))
 
 

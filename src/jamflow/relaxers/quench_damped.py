@@ -51,7 +51,7 @@ def run(ps, stage: str, dt: float, kit) -> str:
                       lammps_tol=float(kit.LAMMPS_TOL_FRACTION * ps.qs_tol),
                       damped_dt=float(damped_dt), damped_max=ps.relax_damped_steps,
                       relax_max=budget, stage=stage,
-                      quench=quench.run(ps, stage, dt, kit),
+                      quench=quench.run(ps, stage, dt, kit, check_every=1),
                       damped=damped.phase(ps, stage, left, damped_dt, kit),
                       quench_finish=quench.run(ps, f"f{stage}", dt, kit),
                       quench_done=QUENCH_DONE, global_damping=f"{trans}\n{rot}",
