@@ -4,6 +4,7 @@ Two uses:
 
     python benchmarks/mobilized_at_cap.py [--set III] [--rate 2e-3] [--strain 0.2]
     python benchmarks/mobilized_at_cap.py --runs results/IV/quasistatic/rate~0/seed~{1,2}/run.h5
+        [--jammed]
 
 The first runs set I (mu = 1) at N = 256, finite rate, and prints, over all frames after the
 first, how many contacts read |f_t|/|f_n| within 1e-12 (relative) of mu, how many lie
@@ -14,7 +15,10 @@ The second reads existing run files (e.g. the default campaign's quasi-static ru
 per parameter set, the histogram of the force-bearing contacts (|f| >= 1e-7) of every frame
 counted by their distance below the cap, 1 - |f_t|/(mu |f_n|): on the cap (<= 1e-12, rounding
 included), then by decade up to 1e-2, and above; how many frames have a contact on the cap; and
-how far below the cap in force (mu |f_n| - |f_t|) the contacts 1e-12 .. 1e-8 below it lie.
+how far below the cap in force (mu |f_n| - |f_t|) the contacts 1e-12 .. 1e-8 below it lie, and
+the ratio of those within 1e-8 below the cap (1e-12 .. 1e-8) to those on it. ``--jammed``
+counts only the jammed frames (P >= 1e-7, the pressure of the stored contacts) flagged
+balanced.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ import numpy as np
 
 from jamflow.network import FINITE_FORCE
 from jamflow.runfile import open_run
+from jamflow.stress import pressure, stress_tensor
 
 #: upper edges of the histogram of 1 - |f_t| / (mu |f_n|); the first bin is "on the cap"
 GAP_EDGES = (1e-12, 1e-10, 1e-8, 1e-6, 1e-4, 1e-2)
@@ -47,7 +52,7 @@ def gap_histogram(gaps: np.ndarray) -> list[int]:
                        minlength=len(edges) + 1).tolist()
 
 
-def histogram_table(paths: list[str]) -> str:
+def histogram_table(paths: list[str], jammed: bool = False) -> str:
     """The markdown table of :func:`gap_histogram` per parameter set over the run files."""
     rows: dict[str, dict] = {}
     for path in paths:
@@ -61,6 +66,9 @@ def histogram_table(paths: list[str]) -> str:
                                              counts=[0] * (len(GAP_EDGES) + 1)))
             row["runs"] += 1
             for fr in run:
+                if jammed and not (fr.meta.get("force_balanced", True) and pressure(
+                        stress_tensor(fr.network, kinetic=False)) >= FINITE_FORCE):
+                    continue
                 gaps = cap_gaps(fr.network, mu)
                 h = gap_histogram(gaps)
                 near = (gaps > GAP_EDGES[0]) & (gaps < GAP_EDGES[2])
@@ -80,6 +88,10 @@ def histogram_table(paths: list[str]) -> str:
                      f"{sum(row['counts']):,} | " + " | ".join(f"{c:,}" for c in row["counts"])
                      + " |")
     for name, row in rows.items():
+        on, below = row["counts"][0], sum(row["counts"][1:3])
+        lines.append(f"\n{name[0]} ({name[1]}{', jammed frames' if jammed else ''}): {below:,} "
+                     f"contacts within 1e-8 below the cap (1e-12-1e-8) against {on:,} on it: "
+                     f"{below / on if on else float('nan'):.3g}x")
         near = np.concatenate(row["near"]) if row.get("near") else np.zeros((0, 2))
         if len(near):
             q = np.quantile(near, [0.1, 0.9], axis=0)
@@ -121,9 +133,11 @@ def main(argv=None) -> int:
     ap.add_argument("--N", type=int, default=256)
     ap.add_argument("--runs", nargs="+", metavar="RUN_H5",
                     help="histogram of the cap distance over these run files instead")
+    ap.add_argument("--jammed", action="store_true",
+                    help="with --runs: only the jammed (P >= 1e-7), balanced frames")
     args = ap.parse_args(argv)
     if args.runs:
-        print(histogram_table(args.runs))
+        print(histogram_table(args.runs, args.jammed))
     else:
         print(finite_rate_counts(args.set, args.rate, args.strain, args.N))
     return 0

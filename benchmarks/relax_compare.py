@@ -10,7 +10,9 @@ quench for II and F0), ``quench``, a number x for ``relax: quench_damped`` with
 relaxation, then damped dynamics and their tail, at most ``--damped-steps`` of them, else the
 quench finishes), ``damped`` (eqs. 7-8 at 0.9 of their own stability bound, then the tail
 without contact damping) and ``damped:DT`` (the same at ``relax_dt = DT``; ``damped:0.002`` is
-the SI's own protocol). The last one listed is the reference the others are compared with
+the SI's own protocol), ``tol:X`` (the default at ``qs_tol = X``: with ``--relaxers
+default,tol:1e-10`` the table shows whether tightening qs_tol tenfold changes which frames are
+balanced, jammed or rigid). The last one listed is the reference the others are compared with
 (with ``qs_tol = --ref-qs-tol``: set II's damped dynamics reach 1e-7 at best); the "steps"
 start from the states of the first one.
 
@@ -80,6 +82,9 @@ def relaxers(spec: str, damped_steps: int, ref_tol: float | None = None) -> dict
             out[word] = dict(relax="quench", qs_max_steps=DAMPED_CAP)
         elif word == "damped":
             out[word] = dict(relax="damped", qs_max_steps=DAMPED_CAP)
+        elif word.startswith("tol:"):
+            out[f"default qs_tol {float(word[4:]):g}"] = dict(qs_max_steps=DAMPED_CAP,
+                                                            qs_tol=float(word[4:]))
         elif word.startswith("damped:"):
             out[f"damped dt {float(word[7:]):g}"] = dict(
                 relax="damped", relax_dt=float(word[7:]), qs_max_steps=DAMPED_CAP)
@@ -182,11 +187,16 @@ def summary(t: pd.DataFrame) -> dict:
 def differences(a: pd.DataFrame, b: pd.DataFrame) -> dict:
     """``a`` against ``b`` (both with a seed column), frame by frame."""
     m = a.merge(b, on=["seed", "frame"], suffixes=("_a", "_b"))
-    m = m[m.force_balanced_a.astype(bool) & m.force_balanced_b.astype(bool) & (m.frame > 0)]
+    m = m[m.frame > 0]
+    balanced_differently = int((m.force_balanced_a.astype(bool)
+                                != m.force_balanced_b.astype(bool)).sum())
+    m = m[m.force_balanced_a.astype(bool) & m.force_balanced_b.astype(bool)]
     ja, jb = m.pressure_a >= P_FINITE, m.pressure_b >= P_FINITE
     both = m[ja & jb]
+    ra, rb = m.P_inf_a > 0, m.P_inf_b > 0
     out = {"balanced in both": len(m), "jammed differently": int((ja != jb).sum()),
-           "jammed in both": len(both)}
+           "rigid differently": int((ra != rb).sum()), "jammed in both": len(both),
+           "balanced differently": balanced_differently}
     for q in ("n_m", "Z_mu"):
         out[f"d {q}"] = float((both[f"{q}_a"] - both[f"{q}_b"]).mean())
     out["|dlog10 P|"] = float(np.abs(np.log10(both.pressure_a / both.pressure_b)).mean())
@@ -311,7 +321,8 @@ def main(argv=None) -> int:
                   "(seed: strain, Z_mu):\n")
             for n, t in all_runs.items():
                 print(f"- {n}: {first_jammed(t)}")
-            dcols = ["balanced in both", "jammed differently", "jammed in both", "d n_m",
+            dcols = ["balanced in both", "balanced differently", "jammed differently",
+                     "rigid differently", "jammed in both", "d n_m",
                      "d Z_mu", "|dlog10 P|", "|d Z_NR|", "|d n_m|", "|d Z_mu|", "|d P_inf|"]
             rows = {n: differences(t, all_runs[reference])
                     for n, t in all_runs.items() if n != reference}
