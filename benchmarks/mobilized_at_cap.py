@@ -65,6 +65,12 @@ def histogram_table(paths: list[str], jammed: bool = False) -> str:
             row = rows.setdefault(name, dict(runs=0, frames=0, with_cap=0,
                                              counts=[0] * (len(GAP_EDGES) + 1)))
             row["runs"] += 1
+            # the spring integrates relative displacements of positions up to the box side L,
+            # which carry a rounding of L * 2.2e-16: a force gap below k_t times that is zero
+            p = run.attrs["params"]
+            first = next(iter(run))
+            row["rounding"] = max(row.get("rounding", 0.0), float(p["k_t"]) * float(
+                np.max(np.abs(first.box.vectors))) * np.finfo(float).eps)
             for fr in run:
                 if jammed and not (fr.meta.get("force_balanced", True) and pressure(
                         stress_tensor(fr.network, kinetic=False)) >= FINITE_FORCE):
@@ -89,9 +95,14 @@ def histogram_table(paths: list[str], jammed: bool = False) -> str:
                      + " |")
     for name, row in rows.items():
         on, below = row["counts"][0], sum(row["counts"][1:3])
+        near = np.concatenate(row["near"]) if row.get("near") else np.zeros((0, 2))
+        rounding = row["rounding"]
+        beyond = int(np.sum(near[:, 0] > rounding)) if len(near) else 0
         lines.append(f"\n{name[0]} ({name[1]}{', jammed frames' if jammed else ''}): {below:,} "
                      f"contacts within 1e-8 below the cap (1e-12-1e-8) against {on:,} on it: "
-                     f"{below / on if on else float('nan'):.3g}x")
+                     f"{below / on if on else float('nan'):.3g}x; of them {beyond:,} lie more "
+                     f"than the rounding of the spring, k_t L 2.2e-16 = {rounding:.2g}, below "
+                     f"it in force ({beyond / on if on else float('nan'):.3g}x)")
         near = np.concatenate(row["near"]) if row.get("near") else np.zeros((0, 2))
         if len(near):
             q = np.quantile(near, [0.1, 0.9], axis=0)
