@@ -298,7 +298,10 @@ def test_quench_damped_hands_over_at_the_handoff(tmp_path, damped_steps):
     else:
         assert [c[0] for c in changes] == ["HANDOFF", "HANDOFF", "FINISH"]
         n_damped = changes[2][1]
-        assert n_damped == damped_steps and changes[2][2] > ps.qs_tol / 2
+        # cut at its cap, the damped phase still runs its tail without contact damping
+        from jamflow.simulate.inputs import damped_tail_steps
+        tail = damped_tail_steps(ps, ps.damped_timestep)
+        assert n_damped == damped_steps + tail and changes[2][2] > ps.qs_tol / 2
         n_finish = m["relax_steps"] - n_quench - n_damped
         assert n_finish > 0
     assert m["relax_time"] == pytest.approx((n_quench + n_finish) * ps.quench_timestep
@@ -339,3 +342,25 @@ def test_sliding_contacts_of_a_set_iv_run_sit_on_the_cap(tmp_path, relax):
     # below the cap as on it; the quench's last oscillations leave more below it (its measured
     # bias, issue 24: 31 on it against 7 below in this run)
     assert on_cap >= (2 if relax == "quench" else 5) * just_below, (on_cap, just_below)
+
+
+@pytest.mark.slow
+def test_a_relaxation_that_reaches_its_cap_is_flagged_not_balanced(tmp_path):
+    # set IV's default relaxer with a cap far below what a strain step needs (10^4 steps):
+    # LAMMPS does not converge, and the frame is flagged whatever its recomputed residuals;
+    # there is no retry at another dt, so the relaxation stops at the cap plus the damped tail
+    over = dict(N=64, phi=0.85, prep_max_iter=3000, prep_anneal_steps=200, qs_max_steps=30)
+    pack = prepare_packing("IV", 1, tmp_path / "pack.h5", overrides=over, progress=False)
+    out = run_simulation("IV", seed=1, protocol="quasistatic", strain_max=0.005,
+                         frame_interval=0.0025, out=tmp_path / "qs.h5", overrides=over,
+                         packing=pack, progress=False)
+    with open_run(out) as run:
+        ps = ParameterSet.from_dict(run.attrs["params"])
+        assert ps.relax == "damped"
+        from jamflow.simulate.inputs import damped_tail_steps
+        tail = damped_tail_steps(ps, ps.relax_timestep)
+        strained = [fr for fr in run if fr.index > 0]
+        assert len(strained) == 2
+        for fr in strained:
+            assert not fr.meta["converged"] and not fr.meta["force_balanced"]
+            assert ps.qs_max_steps <= fr.meta["relax_steps"] <= ps.qs_max_steps + tail
