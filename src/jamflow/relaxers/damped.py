@@ -19,7 +19,7 @@ def dt_bounds(ps) -> dict[str, float]:
 
 def timestep(ps) -> float:
     """``relax_dt``, or for 0 RELAX_DT_FRACTION of the smallest bound with every damping term
-    at :data:`DAMPED_RELAX_DT_PRODUCT`."""
+    at :data:`jamflow.relaxers.base.DAMPED_RELAX_DT_PRODUCT`."""
     if ps.relax_dt > 0:
         return ps.relax_dt
     bounds = ps.dt_bounds(rotational=True, product=DAMPED_RELAX_DT_PRODUCT)
