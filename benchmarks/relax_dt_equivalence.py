@@ -9,7 +9,8 @@ step, the affine ramp of templates/qs_step.in) is then relaxed again by damped d
 dt of ``--dts`` (0: the default dt), from the same state, and the frame at rest analysed as the
 campaign does (SI epsilon, set IV with weak contacts sliding, rattlers by the angle rule). The
 last dt (Table I's 0.002 by default) costs ~66x the steps of the first, so it relaxes only
-every ``--slow-every``-th strain step, with its own step cap. Prints per strain step the
+every ``--slow-every``-th jammed strain step (P >= 1e-7 at the first dt), with its own step
+cap. Prints per strain step the
 steps, P, n_m, Z_NR, Z_mu and P_inf at each dt, then the mean |difference| of each observable
 from the last dt over the steps balanced at every dt.
 """
@@ -74,11 +75,19 @@ def main(argv=None) -> int:
             with open_run(out) as run:
                 n = run.n_frames if hasattr(run, "n_frames") else len(list(run))
             wd = out.with_name(out.stem + ".lammps")
+            jammed_seen = 0
             for k in range(1, n):
                 for i, dt in enumerate(dts):
                     last = i == len(dts) - 1
-                    if last and (k - 1) % args.slow_every:
-                        continue
+                    if last:
+                        # the slow dt relaxes every slow_every-th jammed step (P >= 1e-7 at
+                        # the first dt): the unjammed ones creep for 10^6 steps and more there
+                        first = [r for r in rows if r["seed"] == seed and r["k"] == k][0]
+                        if first["pressure"] < 1e-7:
+                            continue
+                        jammed_seen += 1
+                        if (jammed_seen - 1) % args.slow_every:
+                            continue
                     ps = get_parameter_set(args.set, dict(
                         N=args.N, relax="damped", relax_dt=dt,
                         qs_max_steps=args.slow_max_steps if last else args.max_steps))
