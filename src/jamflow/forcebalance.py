@@ -35,7 +35,8 @@ DEFAULT_REL = 0.01
 class Balance:
     """The largest net contact force and torque of a frame (0 for a frame with no contacts),
     with its force scale: ``fscale`` the mean normal contact force, ``fcmax`` the largest
-    absolute normal contact force and ``arm`` the small radius (the torque scale is fscale * arm)."""
+    absolute normal contact force and ``arm`` the small radius (the torque scale is
+    fscale * arm)."""
 
     fmax: float
     tmax: float
