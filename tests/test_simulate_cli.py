@@ -51,5 +51,8 @@ def test_print_input(capsys):
                  "--out", "unused.h5", "--print-input"]) == 0
     text = capsys.readouterr().out
     assert "hooke 1.0 0.1 tangential linear_history 1.0 0.5 0.1 damping mass_velocity" in text
-    # the default relaxer: the quench halts every step on convergence or negative power
-    assert "fix             qhalt all halt 1 v_qstop > 0.5" in text
+    # set IV's default relaxer: damped dynamics, checked every 10 steps on the balance test
+    # relative to the force scale, then the tail without contact damping (no quench, no retry)
+    assert "fix             halt all halt 10 v_conv > 0.5" in text
+    assert "hooke 1.0 0.0 tangential linear_history 1.0 0.0 0.1" in text
+    assert "*c_cfa" in text and "qhalt" not in text and "relax_again" not in text
