@@ -189,6 +189,7 @@ def _field_value(name: str):
         return st.sampled_from(spec["enum"])
     return {
         "qs_tol": _positive(1e-12, 1e-3),
+        "qs_tol_rel": _positive(1e-6, 0.5),
         "relax_dt": st.sampled_from([0.0, 0.001, 0.005]),
         "relax_handoff": _positive(1e-3, 10),
         "relax_damped_steps": st.integers(1, 10**6),
