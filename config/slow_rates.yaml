@@ -2,7 +2,8 @@
 #
 #   jamflow plan --configfile config/slow_rates.yaml              # the cost
 #   nice -n 19 snakemake --cores 2 --configfile config/slow_rates.yaml --rerun-incomplete
-#   python benchmarks/rate_dependence.py results/aggregate/frames.csv
+#   jamflow figures redraw docs/showcase --from results/aggregate/frames.csv   # table + figures
+#   python benchmarks/rate_dependence.py docs/showcase/frames.csv.gz --compare 1.6e-3 5e-5
 #
 # It runs for hours on 2 cores: start it in a clone of its own (the results directory is the
 # default campaign's), niced, and start the same command again after any stop: each run writes

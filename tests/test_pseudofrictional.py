@@ -455,3 +455,26 @@ def test_pseudo_z_of_force_free_frames_does_not_move_with_qs_tol(tmp_path):
     # the residual force fell below qs_tol), so the states differ, though not their gaps < delta
     assert any(np.abs(a - b).max() > 1e-9
                for a, b in zip(positions[1e-9], positions[1e-8], strict=True))
+
+
+def test_a_load_rounded_to_none_carries_no_friction(monkeypatch):
+    """The simplex leaves a contact with a normal load below LOAD_TOLERANCE, rounded to none,
+    and a tangential load above it: the Coulomb bound |ft| <= mu fn must hold again after the
+    rounding, so the contact carries no friction and is not mobilized (with |ft| > 0 at
+    fn = 0 the threshold |ft|/fn > mu - eps would call it mobilized; found in the default
+    campaign's F0 frames)."""
+    import jamflow.pseudofrictional as P
+
+    real = P._linprog
+
+    def sloppy(*args, **kwargs):
+        res = real(*args, **kwargs)
+        nk = res.x.size // 3
+        res.x[0], res.x[nk], res.x[2 * nk] = 0.5 * P.LOAD_TOLERANCE, 2 * P.LOAD_TOLERANCE, 0.0
+        return res
+
+    monkeypatch.setattr(P, "_linprog", sloppy)
+    net = zigzag_chain(8, np.deg2rad(30.0))
+    forces = P.solve_pseudo_forces(net, np.ones(net.n_contacts, bool), 1.0, "least_friction")
+    assert forces.fn[0] == 0.0 and forces.ft[0] == 0.0 and not forces.mobilized[0]
+    assert np.all(np.abs(forces.ft) <= 1.0 * forces.fn + 1e-15)

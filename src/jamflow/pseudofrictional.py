@@ -272,6 +272,10 @@ def least_friction_forces(network: ContactNetwork, kept: np.ndarray, mu: float
     # rounding of the simplex: a load far below the mean of 1 is none
     fn = np.where(fn > LOAD_TOLERANCE, fn, 0.0)
     ft = np.where(np.abs(ft) > LOAD_TOLERANCE, ft, 0.0)
+    if math.isfinite(mu):
+        # the Coulomb bound again after the rounding: a contact whose normal load rounded
+        # to none carries no friction either (else |ft|/fn = inf reads as mobilized)
+        ft = np.clip(ft, -mu * fn, mu * fn)
     can_bear = (fn > 0) | (ft != 0)
     if math.isfinite(mu):
         slack = mu * fn - np.abs(ft)
