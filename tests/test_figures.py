@@ -187,7 +187,9 @@ def test_fig2_one_curve_per_rate_matching_table(agg, tmp_path):
     # the isostatic line is in the x range and its label left of it, inside the axes
     assert ax.get_xlim()[0] < 3.0 < ax.get_xlim()[1]
     label = next(t for t in ax.texts if "Z_\\mu = 3" in t.get_text())
-    assert label.get_ha() == "right"
+    fig.canvas.draw()
+    box, frame = label.get_window_extent(), ax.get_window_extent()
+    assert frame.x0 <= box.x0 and box.x1 <= frame.x1  # inside the axes, beside its line
 
 
 def test_single_seed_bins_have_open_markers_and_no_bar(agg, tmp_path):
@@ -1300,6 +1302,9 @@ def test_fig5_sample_has_an_unjammed_window():
     # no seed unjammed to 0.05: the one that jams last
     early = pd.concat([qs_run(1, 0.01), qs_run(2, 0.03)], ignore_index=True)
     assert pick_sample(early)[:2] == ("IV", 2)
+    # a seed that never jams shows no transition: the latest jam is taken instead
+    never = pd.concat([qs_run(1, 0.04), qs_run(2, 9.0), qs_run(3, 0.045)], ignore_index=True)
+    assert pick_sample(never)[:2] == ("IV", 3)
 
 
 def test_fig5_identical_epsilon_curves_drawn_once_and_panels_share_strain(tmp_path):

@@ -204,26 +204,30 @@ def _reach_strip(ax_r, ax, labels, parts, colors, by: str) -> None:
 
 
 def _zline(ax, z: float, text: str, *axes_below) -> None:
-    """A dotted line at ``z`` with its label beside it (left of the line, inside the axes);
-    the x range is widened to show the line. ``axes_below`` get the line without a label."""
+    """A dotted line at ``z`` with its label beside it, inside the axes: left of the line, or
+    right of it when the line sits in the left part of the panel; the x range is widened to
+    show the line. ``axes_below`` get the line without a label."""
     lo, hi = ax.get_xlim()
     if not lo < z < hi:
         pad = 0.05 * (max(hi, z) - min(lo, z))
-        ax.set_xlim(min(lo, z - pad), max(hi, z + pad))
+        lo, hi = min(lo, z - pad), max(hi, z + pad)
+        ax.set_xlim(lo, hi)
     for other in axes_below:
         other.axvline(z, color="0.5", ls=":", lw=1)
     ax.axvline(z, color="0.5", ls=":", lw=1, gid=f"zline|{z:g}")
+    left_of_line = (z - lo) / (hi - lo) > 0.4
     ax.annotate(
         text,
         xy=(z, 0.98),
         xycoords=ax.get_xaxis_transform(),
-        xytext=(-3, 0),
+        xytext=(-3 if left_of_line else 3, 0),
         textcoords="offset points",
         fontsize=7,
         color="0.35",
         va="top",
-        ha="right",
+        ha="right" if left_of_line else "left",
         bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8},
+        gid="zline-label",
     )
 
 
@@ -419,16 +423,20 @@ def pick_sample(sub: pd.DataFrame, unjammed_until: float = FIG5_UNJAMMED_UNTIL
 
     The first (set, seed), in order, whose first jammed frame (P >= 1e-7) comes after strain
     ``unjammed_until``, so that the sample has the unjammed window in which the SI looks for
-    a spurious transition; failing that, the one that jams last. ``rule`` says which held.
+    a spurious transition and the jam itself; failing that, the one that jams last (a seed
+    that never jams shows no transition: it is taken only when no seed jams). ``rule`` says
+    which held.
     """
     runs = [((str(k[0]), int(k[1])), g) for k, g in sub.groupby(["set", "seed"], sort=True)]
     jams = [(key, first_jam(g)) for key, g in runs]
-    for key, gc in jams:
-        if not gc <= unjammed_until:  # NaN (never jams) has the window too
-            when = "never jams" if np.isnan(gc) else f"first jams at {gc:.3g}"
-            return (*key, f"first seed unjammed to {unjammed_until:g} ({when})")
-    key, gc = max(jams, key=lambda kg: kg[1])
-    return (*key, f"no seed unjammed to {unjammed_until:g}: the latest jam ({gc:.3g})")
+    jamming = [(key, gc) for key, gc in jams if np.isfinite(gc)]
+    for key, gc in jamming:
+        if gc > unjammed_until:
+            return (*key, f"first seed unjammed to {unjammed_until:g} (first jams at {gc:.3g})")
+    if jamming:
+        key, gc = max(jamming, key=lambda kg: kg[1])
+        return (*key, f"no seed unjammed to {unjammed_until:g}: the latest jam ({gc:.3g})")
+    return (*jams[0][0], "no seed jams (P < 1e-7 throughout)")
 
 
 def _one_sample(
