@@ -324,7 +324,7 @@ def fig6_strain(frames: pd.DataFrame, stem: str | Path, *, mu: float = 0.0,
     pseudo_mu = inf and 1, and the real pressure P of every frame (bottom, log axis; line at
     the finite-force threshold 1e-7, below which a frame is a pseudo-frictional input). One
     Thin lines are the seeds; the bold line is their mean at each strain, smoothed over
-    :data:`RUNNING_FRAMES` frames, so the trend shows apart from the frame-to-frame swings."""
+    ``RUNNING_FRAMES`` (5) frames, so the trend shows apart from the frame-to-frame swings."""
     check_frames(frames, ("pressure",))
     frames = with_modes(frames)
     runs = select(frames, protocol="quasistatic", mu=mu)
