@@ -248,19 +248,15 @@ def _check_atoms(atoms: DumpBlock) -> None:
         a, b = sorted((int(order[dup[0]]), int(order[dup[0] + 1])))
         raise DumpError(f"{atoms.line(b)}: {where}: atom id {int(ids[a])} appears twice "
                         f"(also on line {atoms.first_line + a}); every atom needs its own id")
-    radius = atoms.column("radius")
-    bad = np.flatnonzero(~(radius > 0))
-    if bad.size:
-        r = int(bad[0])
-        raise DumpError(f"{atoms.line(r)}: {where}: atom id {int(ids[r])} has radius "
-                        f"{float(radius[r])!r}; radii must be positive")
-    if "mass" in atoms.columns:
-        mass = atoms.column("mass")
-        bad = np.flatnonzero(~(mass > 0))
+    for name, plural in (("radius", "radii"), ("mass", "masses")):
+        if name == "mass" and name not in atoms.columns:
+            continue  # the mass column is optional (radius is required)
+        values = atoms.column(name)
+        bad = np.flatnonzero(~(values > 0))
         if bad.size:
             r = int(bad[0])
-            raise DumpError(f"{atoms.line(r)}: {where}: atom id {int(ids[r])} has mass "
-                            f"{float(mass[r])!r}; masses must be positive")
+            raise DumpError(f"{atoms.line(r)}: {where}: atom id {int(ids[r])} has {name} "
+                            f"{float(values[r])!r}; {plural} must be positive")
 
 
 def build_frame(
