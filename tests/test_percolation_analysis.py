@@ -241,3 +241,19 @@ def test_finite_force_fraction_counts_the_contacts_between_non_rattlers():
     alone = ContactNetwork.from_arrays(pos[[0, 3]], 0.51, (10.0, 10.0, 0.0), np.array([0]),
                                        np.array([1]), fn=np.array([1e-3]), ft=np.zeros(1))
     assert np.isnan(analyze_frame(alone, AnalysisParams(mu=1.0)).row["finite_force_fraction"])
+
+
+@pytest.mark.parametrize("overlap, jammed", [(1e-10, False), (1e-5, True)])
+def test_quasistatic_rigidity_needs_finite_forces(overlap, jammed):
+    """A whole triangular lattice is one spanning (3,2)-rigid cluster. At rest (quasi-static)
+    with forces at the balance tolerance (overlap 1e-10: P ~ 3e-10 < 1e-7) it is an unjammed
+    state and must not count as rigid; with finite forces, or in a finite-rate frame, it does."""
+    net = lattice_network(8, 8, overlap=overlap, shuffle=False)
+    frames = [({"protocol": protocol}, net) for protocol in ("quasistatic", "finite_rate")]
+    qs, fr = FrameAnalysis(AnalysisParams(mu=1.0)).run(frames).to_dict("records")
+    assert (qs["pressure"] >= 1e-7) == jammed
+    for row in (qs, fr):  # the game's cluster is the whole lattice either way
+        assert row["largest_cluster_fraction"] == 1.0 and row["spans_x"] and row["spans_y"]
+    assert fr["P_inf"] == 1.0 and fr["percolating"]
+    assert qs["P_inf"] == (1.0 if jammed else 0.0)
+    assert qs["P_inf_nr"] == qs["P_inf"] and qs["percolating"] == jammed

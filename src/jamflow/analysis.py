@@ -13,6 +13,13 @@ For one frame (SI sections II-VI):
 7. percolation of the largest cluster by winding numbers and P_inf (:mod:`jamflow.percolation`);
 8. stress tensor and force statistics.
 
+In a quasi-static frame (``meta["protocol"] == "quasistatic"`` in :class:`FrameAnalysis`)
+rigidity needs finite forces: a frame with pressure below 1e-7 (:data:`JAMMED_PRESSURE`) is
+unjammed, so its rigid cluster does not percolate (``percolating`` False, ``P_inf`` 0; the
+cluster's own columns keep what the game found). The SI (section V, Fig. 5a) calls rigidity
+without finite forces "an artifact of inadequate numerical relaxation": overlaps that the
+relaxation left at forces of the balance tolerance, not a network that carries load.
+
 All of it runs in one locality order of the frame (``jamflow._frame``): particles along a
 path through space, contacts sorted by their lower end, the geometry computed once; the
 results are mapped back to the network's numbering and equal those of the stages run one by
@@ -39,6 +46,10 @@ from jamflow.rattlers import _remove_rattlers, check_rattler_rule, min_contact_a
 from jamflow.rigidity import PebbleGameResult, check_kl, pebble_game, pebble_game_local
 from jamflow.rigidity._locality import spatial_order
 from jamflow.stress import kinetic_stress, pressure
+
+#: pressure below which a quasi-static frame carries no finite forces (SI Fig. 5a: "finite
+#: forces being defined as P > 1e-7"): it is unjammed and has no percolating rigid cluster
+JAMMED_PRESSURE = FINITE_FORCE
 
 #: contact criteria of :meth:`jamflow.network.ContactNetwork.contact_mask`
 CONTACT_RULES = ("geometric", "force", "gap")
@@ -371,6 +382,20 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams,
     )
 
 
+def quasistatic_rigidity(row: dict) -> dict:
+    """The percolation columns of a quasi-static frame's ``row``: unchanged when it carries
+    finite forces (pressure >= :data:`JAMMED_PRESSURE`), else not percolating and P_inf = 0.
+
+    A quasi-static state without finite forces is unjammed (SI Fig. 5a); the rigid cluster
+    the pebble game finds in the overlaps its relaxation left at the balance tolerance is no
+    rigidity (SI section V). ``largest_cluster_*`` and ``spans_*`` keep the game's cluster.
+    """
+    if row["pressure"] >= JAMMED_PRESSURE:
+        return {}
+    return dict(percolating=False, P_inf=0.0,
+                P_inf_nr=0.0 if row["n_nonrattlers"] else math.nan)
+
+
 class FrameAnalysis:
     """Analyse a sequence of frames, one table row each (MDAnalysis ``AnalysisBase`` pattern).
 
@@ -396,6 +421,8 @@ class FrameAnalysis:
         result = analyze_frame(network, self.params)
         row = dict(meta)
         row.update(result.row)
+        if meta.get("protocol") == "quasistatic":
+            row.update(quasistatic_rigidity(row))
         return row
 
     def conclude(self):
