@@ -18,7 +18,8 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 
 #: lowest first; a module belongs to the first layer naming it or one of its parent packages
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
-    ("foundation", ("jamflow", "jamflow._graph", "jamflow.params", "jamflow.relaxers")),
+    ("foundation", ("jamflow", "jamflow._arrays", "jamflow._graph", "jamflow.params",
+                    "jamflow.relaxers")),
     ("data", ("jamflow.network", "jamflow.forcebalance", "jamflow.runfile", "jamflow.runlock",
               "jamflow.dumps", "jamflow.ingest", "jamflow.stress", "jamflow.synthetic")),
     ("analysis", ("jamflow.rigidity", "jamflow._frame", "jamflow.rattlers",

@@ -39,6 +39,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from jamflow import _frame
+from jamflow._arrays import read_only
 from jamflow.mobilization import default_epsilon
 from jamflow.network import FINITE_FORCE, ContactNetwork
 from jamflow.percolation import _windings_local
@@ -187,11 +188,6 @@ ROW_COLUMNS = (
     "finite_force_fraction"
 ).split()
 
-
-def _ro(a):
-    a = np.ascontiguousarray(a)
-    a.setflags(write=False)
-    return a
 
 
 def _lap(timings: dict | None, stage: str, t0: float) -> float:
@@ -371,11 +367,11 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams,
     _lap(timings, "row", t)
     return FrameResult(
         row=row,
-        rattler=_ro(rattler),
-        counted=_ro(counted),
-        kept=_ro(kept),
-        mobilized=_ro(mobilized),
-        vertex_cluster=_ro(vertex_cluster),
+        rattler=read_only(rattler),
+        counted=read_only(counted),
+        kept=read_only(kept),
+        mobilized=read_only(mobilized),
+        vertex_cluster=read_only(vertex_cluster),
         largest_cluster=largest,
         percolating=percolating,
         game=game,

@@ -24,14 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from jamflow._arrays import read_only
+
 #: A contact force is "finite" (force-bearing) when its magnitude is at least this (SI section VI).
 FINITE_FORCE = 1e-7
 
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.ascontiguousarray(a)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)
@@ -270,19 +267,19 @@ class ContactNetwork:
         ft = ft.reshape(nc, 2)
 
         if masses is not None:
-            masses = _readonly(np.broadcast_to(np.asarray(masses, dtype=float), (n,)).copy())
+            masses = read_only(np.broadcast_to(np.asarray(masses, dtype=float), (n,)).copy())
         if velocities is not None:
-            velocities = _readonly(np.asarray(velocities, dtype=float).reshape(n, 2))
+            velocities = read_only(np.asarray(velocities, dtype=float).reshape(n, 2))
         return cls(
-            positions=_readonly(positions),
-            radii=_readonly(radii),
+            positions=read_only(positions),
+            radii=read_only(radii),
             box=box,
-            i=_readonly(i),
-            j=_readonly(j),
-            fn=_readonly(fn),
-            ft=_readonly(ft),
-            branch=_readonly(branch),
-            shift=_readonly(shift),
+            i=read_only(i),
+            j=read_only(j),
+            fn=read_only(fn),
+            ft=read_only(ft),
+            branch=read_only(branch),
+            shift=read_only(shift),
             masses=masses,
             velocities=velocities,
             meta=dict(meta or {}),

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from jamflow._arrays import read_only
 from jamflow.rigidity import _contracted, _locality, _pebble_core
 
 __all__ = ["PebbleGameResult", "pebble_game", "pebble_game_local", "check_kl"]
@@ -45,12 +46,6 @@ def check_kl(k: int, l: int) -> tuple[int, int]:
             f"(k, l) = ({k}, {l}) is outside the range 0 <= l < 2k where the pebble game works"
         )
     return k, l
-
-
-def _readonly(a):
-    a = np.ascontiguousarray(a)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,7 +106,7 @@ class PebbleGameResult:
     def independent(self) -> np.ndarray:
         if self._independent is None:
             # a cache on a frozen result: the value is a function of the inputs alone
-            object.__setattr__(self, "_independent", _readonly(self._replay_independent()))
+            object.__setattr__(self, "_independent", read_only(self._replay_independent()))
         return self._independent
 
     def _replay_independent(self) -> np.ndarray:
@@ -170,16 +165,16 @@ class PebbleGameResult:
         self._need_clusters()
         lab = self._label_of_end
         if self.n_edges == 0:
-            return _readonly(np.zeros(0, np.int64))
+            return read_only(np.zeros(0, np.int64))
         la = lab[self._end_u]
         lb = lab[self._end_v]
-        return _readonly(np.where(la == lb, la, -1))
+        return read_only(np.where(la == lb, la, -1))
 
     @property
     def cluster_sizes(self) -> np.ndarray:
         self._need_clusters()
         lab = self._vertex_cluster
-        return _readonly(np.bincount(lab[lab >= 0], minlength=self._n_clusters))
+        return read_only(np.bincount(lab[lab >= 0], minlength=self._n_clusters))
 
 
 ALGORITHMS = ("auto", "contracted", "plain")
@@ -299,7 +294,7 @@ def _play(n, tu, tv, k, l, contracted, rank) -> PebbleGameResult:
         del lu, lv, active_l
         stressed = _locality.stressed_in_caller_order(tu, tv, region)
         label, label_of_end = _locality.caller_labels(label_l, rank, n_clusters)
-        label = _readonly(label)
+        label = read_only(label)
     else:
         visits = -1  # the plain game does not count its search work
         e64, v64 = tu.astype(np.int64), tv.astype(np.int64)
@@ -312,7 +307,7 @@ def _play(n, tu, tv, k, l, contracted, rank) -> PebbleGameResult:
                 n, e64, v64, k, l, independent, peb, tail, head, off, inc
             )
             # the same numbering as the contracted game's: by smallest vertex
-            label = label_of_end = _readonly(
+            label = label_of_end = read_only(
                 _locality.caller_labels(label, rank, n_clusters)[0]
             )
     return PebbleGameResult(
@@ -320,14 +315,14 @@ def _play(n, tu, tv, k, l, contracted, rank) -> PebbleGameResult:
         l=l,
         n_vertices=n,
         n_edges=m,
-        stressed=_readonly(stressed),
+        stressed=read_only(stressed),
         _n_independent=n_independent,
-        _independent=None if independent is None else _readonly(independent),
-        _region=None if region is None else _readonly(region),
+        _independent=None if independent is None else read_only(independent),
+        _region=None if region is None else read_only(region),
         _vertex_cluster=label,
         _n_clusters=int(n_clusters),
-        _end_u=_readonly(tu),
-        _end_v=_readonly(tv),
+        _end_u=read_only(tu),
+        _end_v=read_only(tv),
         _label_of_end=label_of_end,
         search_visits=int(visits),
     )
