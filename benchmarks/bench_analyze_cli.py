@@ -8,7 +8,7 @@ Usage::
 The small run is ``benchmarks/data/run_II_256.h5``: the last frame of a quasi-static set II
 run at N = 256 (``--make-small`` writes it from any run file). The big run is that frame tiled
 k x k in its sheared box (``bench_frame.tile``, ids in tile order), written with
-:class:`jamflow.runfile.RunWriter` into a one-frame run with the small run's attributes. Both
+:class:`jamflow.io.runfile.RunWriter` into a one-frame run with the small run's attributes. Both
 are analysed by ``jamflow analyze RUN --out T.csv --no-progress`` in a fresh process, pinned to
 one core (``--cpu``); the script prints the CPU seconds (user + system, of the child) and wall
 seconds, best of ``--repeat``, and their difference, which is what the 10^6 frame costs: its
@@ -55,7 +55,7 @@ def one_frame_run(src: Path, out: Path, k: int) -> int:
     sys.path.insert(0, str(HERE))
     from bench_frame import tile
 
-    from jamflow.runfile import FrameData, RunWriter, open_run
+    from jamflow.io.runfile import FrameData, RunWriter, open_run
 
     with open_run(src) as run:
         attrs = {key: v for key, v in run.attrs.items()

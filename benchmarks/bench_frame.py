@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from jamflow.analysis import AnalysisParams, analyze_frame
-from jamflow.network import ContactNetwork
+from jamflow.io.network import ContactNetwork
 
 DATA = Path(__file__).resolve().parent / "data"
 #: the stored frames (benchmarks/data), what they are and the analysis options they get
@@ -183,8 +183,8 @@ def memory_child(path: str, k: int, seed: int) -> None:
 
 def extract(args) -> int:
     from jamflow.figures.frame import save_network_npz
+    from jamflow.io.runfile import open_run
     from jamflow.runanalysis import frame_network
-    from jamflow.runfile import open_run
 
     with open_run(args.extract) as run:
         q = args.frame % run.n_frames

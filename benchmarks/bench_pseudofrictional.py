@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from jamflow.network import ContactNetwork
+from jamflow.io.network import ContactNetwork
 from jamflow.pseudofrictional import PSEUDO_RULES, analyze_pseudo_frictional
 from jamflow.synthetic import lattice_network
 
@@ -41,7 +41,7 @@ def jittered_lattice(n_side: int, keep: float, seed: int = 0) -> ContactNetwork:
 
 def run_frames(paths, every: int):
     """Force-free frames of the run files (every ``every``-th): (label, network) pairs."""
-    from jamflow.runfile import open_run
+    from jamflow.io.runfile import open_run
     from jamflow.stress import pressure, stress_tensor
 
     for path in paths:

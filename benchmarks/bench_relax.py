@@ -26,10 +26,10 @@ from pathlib import Path
 import numpy as np
 
 from jamflow.analysis import AnalysisParams, analyze_frame
-from jamflow.dumps import build_frame, read_dump
-from jamflow.forcebalance import frame_balance
+from jamflow.io.dumps import build_frame, read_dump
+from jamflow.io.forcebalance import frame_balance
+from jamflow.io.runfile import Frame, open_run
 from jamflow.params import get_parameter_set
-from jamflow.runfile import Frame, open_run
 from jamflow.simulate import model_block, qs_step_block, render, run_lammps
 from jamflow.simulate.inputs import (
     LAMMPS_TOL_FRACTION,

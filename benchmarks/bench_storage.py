@@ -32,8 +32,8 @@ import numpy as np
 
 from jamflow import costs
 from jamflow.analysis import ROW_COLUMNS
-from jamflow.network import Box
-from jamflow.runfile import FORMAT, FrameData, RunWriter, open_run
+from jamflow.io.network import Box
+from jamflow.io.runfile import FORMAT, FrameData, RunWriter, open_run
 from jamflow.simulate.resume import MARKER_FIELDS
 
 
@@ -96,7 +96,7 @@ def measure(path: Path, writer: RunWriter, frames: list[FrameData], keep=True, r
 
 def bench_dumps(n: int, root: Path) -> None:
     """Real LAMMPS text dumps of a short set I run at N: their bytes and the time to convert."""
-    from jamflow.dumps import build_frame, read_dump
+    from jamflow.io.dumps import build_frame, read_dump
     from jamflow.simulate import run_simulation, workdir_for
 
     out = root / "dumps.h5"

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from jamflow.runfile import open_run
+from jamflow.io.runfile import open_run
 from jamflow.simulate import plugin, prepare_packing, run_simulation
 
 MODES = (

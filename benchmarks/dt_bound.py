@@ -30,9 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
+from jamflow.io.runfile import open_run
 from jamflow.linear_modes import fastest_contact_mode
 from jamflow.params import ParameterSet
-from jamflow.runfile import open_run
 from jamflow.simulate import SimulationError, model_block, run_lammps
 from jamflow.simulate.inputs import contact_law
 

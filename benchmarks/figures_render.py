@@ -22,7 +22,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from _synth import aggregate_table, frames_table  # noqa: E402
 from jamflow import figures as F  # noqa: E402
-from jamflow.network import Box, ContactNetwork  # noqa: E402
+from jamflow.io.network import Box, ContactNetwork  # noqa: E402
 
 
 def lattice(n_side: int, rng) -> ContactNetwork:

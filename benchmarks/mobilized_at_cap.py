@@ -30,8 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from jamflow.network import FINITE_FORCE
-from jamflow.runfile import open_run
+from jamflow.io.network import FINITE_FORCE
+from jamflow.io.runfile import open_run
 from jamflow.stress import pressure, stress_tensor
 
 #: upper edges of the histogram of 1 - |f_t| / (mu |f_n|); the first bin is "on the cap"

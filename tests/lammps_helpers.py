@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from jamflow.dumps import build_frame, read_dump
+from jamflow.io.dumps import build_frame, read_dump
 from jamflow.params import ParameterSet, get_parameter_set
 from jamflow.simulate import damping_blocks, frame_dumps, model_block, run_lammps
 

@@ -14,7 +14,7 @@ from collections import deque
 
 import numpy as np
 
-from jamflow.network import ContactNetwork
+from jamflow.io.network import ContactNetwork
 from jamflow.rigidity import pebble_game
 
 

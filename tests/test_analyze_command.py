@@ -9,7 +9,7 @@ import pytest
 
 from jamflow.analysis import AnalysisParams, analyze_frame
 from jamflow.cli import main
-from jamflow.runfile import load_frame, open_run
+from jamflow.io.runfile import load_frame, open_run
 from jamflow.simulate import run_simulation
 
 

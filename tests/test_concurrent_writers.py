@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from jamflow.io.runfile import open_run
+from jamflow.io.runlock import RunLocked, WriterLock, lock_holder, lock_path
 from jamflow.params import get_parameter_set
-from jamflow.runfile import open_run
-from jamflow.runlock import RunLocked, WriterLock, lock_holder, lock_path
 from jamflow.simulate import SimulationError, run_simulation
 from jamflow.simulate.inputs import DATA_FILE, initial_data
 
@@ -120,7 +120,7 @@ def test_writer_lock_is_exclusive_names_its_holder_and_dies_with_it(tmp_path):
     with WriterLock(out):
         assert f"pid {os.getpid()}" in lock_holder(out)
         # another process cannot take it
-        code = ("import sys; from jamflow.runlock import WriterLock, RunLocked\n"
+        code = ("import sys; from jamflow.io.runlock import WriterLock, RunLocked\n"
                 f"try:\n    WriterLock({str(out)!r}).acquire()\nexcept RunLocked as e:\n"
                 "    print(e); sys.exit(3)\n")
         done = subprocess.run([sys.executable, "-c", code], env=ENV, capture_output=True,
@@ -128,7 +128,7 @@ def test_writer_lock_is_exclusive_names_its_holder_and_dies_with_it(tmp_path):
         assert done.returncode == 3 and f"pid {os.getpid()}" in done.stdout
     assert lock_holder(out) is None and not lock_path(out).exists()
     # a holder killed with SIGKILL leaves no stale lock: the kernel drops flock locks
-    holder = subprocess.Popen([sys.executable, "-c", "import time; from jamflow.runlock import "
+    holder = subprocess.Popen([sys.executable, "-c", "import time; from jamflow.io.runlock import "
                                f"WriterLock; WriterLock({str(out)!r}).acquire(); print('ok', "
                                "flush=True); time.sleep(60)"], env=ENV, stdout=subprocess.PIPE,
                               text=True)

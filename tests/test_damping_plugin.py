@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from jamflow.runfile import open_run
+from jamflow.io.runfile import open_run
 from jamflow.simulate import plugin as plugin_mod
 from jamflow.simulate import prepare_packing, run_simulation
 from jamflow.simulate.inputs import damping_blocks, fresh_input

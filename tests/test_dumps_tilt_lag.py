@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jamflow.dumps import DumpBlock, build_frame
-from jamflow.network import Box
+from jamflow.io.dumps import DumpBlock, build_frame
+from jamflow.io.network import Box
 
 ATOMS = ["id", "type", "radius", "x", "y", "ix", "iy"]
 CONTACTS = ["id1", "id2", "fnx", "fny", "ftx", "fty", "dx", "dy"]

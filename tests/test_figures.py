@@ -18,7 +18,7 @@ from jamflow import figures as F
 from jamflow.commands import figures as figures_cmd
 from jamflow.figures import frame as frame_mod
 from jamflow.figures._common import caption, read_tables, sci
-from jamflow.network import Box, ContactNetwork
+from jamflow.io.network import Box, ContactNetwork
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _synth import aggregate_table, frames_table  # noqa: E402
@@ -799,7 +799,7 @@ def test_empty_epsilon_is_still_drawn(agg, frames, tmp_path):
 
 def write_run(path, network, attrs, strains=(0.25,)):
     """A run file holding ``network`` once per strain (the fields the format needs)."""
-    from jamflow.runfile import FrameData, RunWriter
+    from jamflow.io.runfile import FrameData, RunWriter
 
     n, c = network.n_particles, network.n_contacts
     arrays = {
@@ -817,7 +817,7 @@ def write_run(path, network, attrs, strains=(0.25,)):
 
 
 def test_cli_frame_figures_from_a_run_file(tmp_path, monkeypatch):
-    pytest.importorskip("jamflow.runfile")
+    pytest.importorskip("jamflow.io.runfile")
     seen = {}
     real_fig1b, real_packing = F.fig1b, F.packing_picture
 

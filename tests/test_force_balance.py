@@ -1,6 +1,6 @@
 """Force balance of quasi-static frames, checked from the stored contacts (not LAMMPS's counters).
 
-- the contact sums of :mod:`jamflow.forcebalance` on hand-derived pairs;
+- the contact sums of :mod:`jamflow.io.forcebalance` on hand-derived pairs;
 - the same sums against LAMMPS's own per-atom force and torque on unbalanced frames (quench:
   no global damping, so LAMMPS's totals are the contact sums);
 - a hand-made unjammed state relaxes to P < 1e-7; a jammed packing keeps finite forces that
@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jamflow.forcebalance import balance_meta, contact_sums, frame_balance
+from jamflow.io.forcebalance import balance_meta, contact_sums, frame_balance
+from jamflow.io.runfile import open_run
 from jamflow.params import ParameterSet, get_parameter_set
-from jamflow.runfile import open_run
 from jamflow.simulate import prepare_packing, run_simulation
 from jamflow.simulate.inputs import at_rest_frame, relax_run, relax_setup
 
@@ -167,7 +167,7 @@ def test_hand_made_unjammed_state_relaxes_to_zero_pressure(tmp_path, relax):
     b = frame_balance(fr.arrays)
     assert b.balanced(ps.qs_tol)
     from jamflow.analysis import AnalysisParams, analyze_frame
-    from jamflow.runfile import Frame
+    from jamflow.io.runfile import Frame
 
     net = Frame(0, 0.0, 0, fr.box, fr.arrays, {}, fr.origin).network
     row = analyze_frame(net, AnalysisParams(mu=ps.mu)).row

@@ -20,7 +20,7 @@ import pytest
 import reference_frame as ref
 from jamflow import _frame
 from jamflow.analysis import ROW_COLUMNS, AnalysisParams, analyze_frame
-from jamflow.network import ContactNetwork
+from jamflow.io.network import ContactNetwork
 from jamflow.percolation import _windings_local, cluster_percolation
 from jamflow.rigidity._locality import spatial_order
 from jamflow.synthetic import overlap_network
@@ -259,8 +259,8 @@ def test_stored_frames_equal_plain_reference(net):
 
 
 def test_stored_run_frames_equal_plain_reference():
+    from jamflow.io.runfile import open_run
     from jamflow.runanalysis import frame_network
-    from jamflow.runfile import open_run
 
     with open_run(ROOT / "tests" / "data" / "run_v1.h5") as run:
         for q in range(run.n_frames):

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from jamflow.commands.ingest import main as ingest_main
-from jamflow.dumps import unwrap_strain
-from jamflow.ingest import ingest
+from jamflow.io.dumps import unwrap_strain
+from jamflow.io.ingest import ingest
+from jamflow.io.runfile import open_run
 from jamflow.params import get_parameter_set
-from jamflow.runfile import open_run
 from jamflow.simulate import run_simulation
 
 SMALL = dict(N=32, prep_max_iter=3000, prep_anneal_steps=200)

@@ -17,9 +17,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from jamflow.cli import main as cli_main
-from jamflow.dumps import DumpError, read_dump
-from jamflow.ingest import ingest
-from jamflow.runfile import open_run
+from jamflow.io.dumps import DumpError, read_dump
+from jamflow.io.ingest import ingest
+from jamflow.io.runfile import open_run
 
 L = 6.0
 STEPS = (0, 100, 200)
@@ -295,7 +295,7 @@ def test_analyze_names_an_incomplete_run_and_needs_allow_incomplete(
 def test_ingest_is_refused_while_another_process_writes_the_same_run_file(tmp_path, capsys):
     import os
 
-    from jamflow.runlock import WriterLock
+    from jamflow.io.runlock import WriterLock
 
     a, c = write_dumps(tmp_path)
     out = tmp_path / "run.h5"

@@ -4,7 +4,7 @@ import pytest
 
 import jamflow.simulate.inputs as sim_inputs
 import jamflow.simulate.run as sim_run
-from jamflow.runfile import open_run
+from jamflow.io.runfile import open_run
 from jamflow.simulate import SimulationError, run_lammps, run_simulation
 
 pytestmark = pytest.mark.slow

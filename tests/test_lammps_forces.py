@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from jamflow.dumps import build_frame, read_dump
+from jamflow.io.dumps import build_frame, read_dump
 from jamflow.mobilization import mobilized_contacts
 from jamflow.params import get_parameter_set
 from jamflow.simulate import model_block, run_lammps
@@ -134,7 +134,7 @@ def test_frames_hold_the_applied_contact_forces_of_a_sliding_pair(tmp_path):
 
 
 def _network(a):
-    from jamflow.network import ContactNetwork
+    from jamflow.io.network import ContactNetwork
 
     return ContactNetwork.from_arrays(a["pos"], a["radius"], (10.0, 10.0, 0.0), a["ci"], a["cj"],
                                       fn=a["fn"], ft=a["ft"], branch=a["branch"])

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from jamflow import relaxers
-from jamflow.runfile import open_run
+from jamflow.io.runfile import open_run
 from jamflow.simulate import qs_step_block, run_simulation
 from lammps_helpers import dump_and_run, params, particles_input, run_and_load
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jamflow.runfile import open_run
+from jamflow.io.runfile import open_run
 from jamflow.simulate import run_simulation
 
 pytestmark = pytest.mark.slow

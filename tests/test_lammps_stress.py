@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from jamflow.dumps import build_frame, read_dump
-from jamflow.network import ContactNetwork
+from jamflow.io.dumps import build_frame, read_dump
+from jamflow.io.network import ContactNetwork
+from jamflow.io.runfile import open_run
 from jamflow.params import ParameterSet
-from jamflow.runfile import open_run
 from jamflow.simulate import model_block, run_lammps, run_simulation
 from jamflow.simulate.inputs import protocol_block
 from jamflow.simulate.plan import make_plan

@@ -20,8 +20,7 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("foundation", ("jamflow", "jamflow._arrays", "jamflow._graph", "jamflow.params",
                     "jamflow.relaxers")),
-    ("data", ("jamflow.network", "jamflow.forcebalance", "jamflow.runfile", "jamflow.runlock",
-              "jamflow.dumps", "jamflow.ingest", "jamflow.stress", "jamflow.synthetic")),
+    ("data", ("jamflow.io", "jamflow.stress", "jamflow.synthetic")),
     ("analysis", ("jamflow.rigidity", "jamflow._frame", "jamflow.rattlers",
                   "jamflow.mobilization", "jamflow.percolation", "jamflow.contacts",
                   "jamflow.analysis",

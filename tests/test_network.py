@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from jamflow.network import Box, ContactNetwork
+from jamflow.io.network import Box, ContactNetwork
 from jamflow.stress import pressure, stress_tensor
 
 
@@ -100,7 +100,7 @@ def brute_force_gap_pairs(pos, radii, box, max_gap):
 
 @pytest.mark.parametrize("tilt", [0.0, 0.31, -0.45, 0.5])
 def test_gap_pairs_match_brute_force_in_a_sheared_box(tilt):
-    from jamflow.network import pairs_within_gap
+    from jamflow.io.network import pairs_within_gap
 
     rng = np.random.default_rng(7)
     box = Box(9.0, 8.0, tilt * 9.0)
@@ -147,7 +147,7 @@ def test_gap_contacts_keep_the_forces_of_the_listed_contacts():
 
 
 def test_gap_rule_refuses_a_box_too_small_for_its_radius():
-    from jamflow.network import pairs_within_gap
+    from jamflow.io.network import pairs_within_gap
 
     with pytest.raises(ValueError, match="half the cell widths"):
         pairs_within_gap(np.zeros((3, 2)) + [[0, 0], [1, 0], [0, 1]], 0.5, Box(3.0, 3.0, 1.5),

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from jamflow.analysis import ROW_COLUMNS, AnalysisParams, FrameAnalysis, analyze_frame
-from jamflow.network import ContactNetwork
+from jamflow.io.network import ContactNetwork
 from jamflow.percolation import cluster_percolation
 from jamflow.synthetic import lattice_network, triangular_lattice
 

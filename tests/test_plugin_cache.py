@@ -12,7 +12,7 @@ import shutil
 
 import pytest
 
-from jamflow.runfile import open_run
+from jamflow.io.runfile import open_run
 from jamflow.simulate import SimulationError, run_simulation
 from jamflow.simulate import plugin as plugin_mod
 from jamflow.simulate.process import _signal_text

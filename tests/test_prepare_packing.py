@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from jamflow.runfile import open_run
+from jamflow.io.runfile import open_run
 from jamflow.simulate import prepare_packing, run_simulation
 
 

@@ -16,7 +16,7 @@ import pytest
 
 from jamflow.analysis import AnalysisParams, analyze_frame
 from jamflow.campaign import Campaign, ConfigError
-from jamflow.network import ContactNetwork
+from jamflow.io.network import ContactNetwork
 from jamflow.pseudofrictional import (
     PSEUDO_MODE,
     PSEUDO_RULES,
@@ -364,7 +364,7 @@ def frictionless_run(tmp_path_factory):
 @pytest.mark.slow
 def test_cli_pseudo_frictional_table(frictionless_run, tmp_path):
     from jamflow.cli import main
-    from jamflow.runfile import load_frame
+    from jamflow.io.runfile import load_frame
 
     tables = {}
     for mu in ("inf", "1.0"):
@@ -429,7 +429,7 @@ def test_pseudo_z_of_force_free_frames_does_not_move_with_qs_tol(tmp_path):
     leaves the disks depends on where it stopped, but the pseudo-frictional analysis of the
     contacts by gap (delta = 1e-4, the campaign's default) does not."""
     from jamflow.campaign import DEFAULT_CONTACT_GAP
-    from jamflow.runfile import open_run
+    from jamflow.io.runfile import open_run
     from jamflow.simulate import run_simulation
 
     rows, positions = {}, {}

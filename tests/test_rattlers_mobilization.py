@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from jamflow.analysis import AnalysisParams, analyze_frame
+from jamflow.io.network import ContactNetwork
 from jamflow.mobilization import default_epsilon, force_ratio, mobilized_contacts
-from jamflow.network import ContactNetwork
 from jamflow.rattlers import (
     default_rattler_rule,
     find_rattlers,

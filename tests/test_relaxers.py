@@ -1,5 +1,5 @@
 """The relaxer registry (:mod:`jamflow.relaxers`) and the balance test relative to the force
-scale (:meth:`jamflow.forcebalance.Balance.balanced`, issue 24)."""
+scale (:meth:`jamflow.io.forcebalance.Balance.balanced`, issue 24)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from jamflow import relaxers
-from jamflow.forcebalance import balance_meta, frame_balance
+from jamflow.io.forcebalance import balance_meta, frame_balance
 from jamflow.params import BUILTIN_SETS, QS_TOL_REL, get_parameter_set
 
 

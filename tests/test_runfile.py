@@ -4,8 +4,8 @@ import h5py
 import numpy as np
 import pytest
 
-from jamflow.network import Box
-from jamflow.runfile import FrameData, RunWriter, load_frame, open_run
+from jamflow.io.network import Box
+from jamflow.io.runfile import FrameData, RunWriter, load_frame, open_run
 
 
 def _frame(k, n=3):

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from jamflow.commands.simulate import main
-from jamflow.runfile import open_run
+from jamflow.io.runfile import open_run
 
 
 @pytest.mark.slow

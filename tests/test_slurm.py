@@ -409,13 +409,13 @@ def test_campaign_through_slurm_matches_local_run(slurm: Cluster, tmp_path: Path
 def _run_file_table(path: Path) -> np.ndarray:
     """Per frame of a jamflow run file: strain, sigma_xy, pressure, Z; shape (n_frames, 4).
 
-    Read through :func:`jamflow.runfile.open_run`, and computed here from the stored contacts,
+    Read through :func:`jamflow.io.runfile.open_run`, and computed here from the stored contacts,
     independently of jamflow's own stress code: sigma = (1/A) sum_c b_c (x) f_c, with b_c the
     branch vector from i to j and f_c = -fn n + ft the force on i (network.py's convention), so
     tension is positive and p = -trace(sigma)/2 is positive for repulsive contacts; Z = 2 C / N
     with every contact stored once.
     """
-    from jamflow.runfile import open_run
+    from jamflow.io.runfile import open_run
 
     rows = []
     with open_run(path) as run:
@@ -542,7 +542,7 @@ def test_simulate_killed_at_time_limit_resumes_on_retry(slurm: Cluster, tmp_path
     assert second.get("JobState") == "COMPLETED", second
     assert first["TimeLimit"] in ("00:01:00", "1"), first
     # the partial run file survived the kill (it is no declared output) and was continued
-    from jamflow.runfile import open_run
+    from jamflow.io.runfile import open_run
 
     with open_run(work / RESUBMIT_RUN) as run:
         strains = np.asarray(run.strains)

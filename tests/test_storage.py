@@ -7,8 +7,8 @@ import h5py
 import numpy as np
 import pytest
 
-from jamflow.network import Box
-from jamflow.runfile import (
+from jamflow.io.network import Box
+from jamflow.io.runfile import (
     FrameData,
     RunWriter,
     contact_sums,

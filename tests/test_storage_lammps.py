@@ -6,8 +6,8 @@ import pandas as pd
 import pytest
 
 from jamflow.campaign import Campaign
+from jamflow.io.runfile import contact_sums, open_run
 from jamflow.runanalysis import analyze_run
-from jamflow.runfile import contact_sums, open_run
 from jamflow.simulate import run_simulation
 from jamflow.thinning import parse_row_analysis
 
@@ -71,8 +71,8 @@ def test_resumed_thinned_run(tmp_path):
 
 
 def test_ingest_store_forces(tmp_path):
-    from jamflow.dumps import read_dump
-    from jamflow.ingest import ingest
+    from jamflow.io.dumps import read_dump
+    from jamflow.io.ingest import ingest
 
     out = tmp_path / "kept.h5"
     run_simulation("I", out=out, overrides=SMALL, keep_files=True, **dict(KW, strain_max=0.02))

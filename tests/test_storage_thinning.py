@@ -4,8 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from jamflow.io.runfile import FrameData, RunWriter, open_run
 from jamflow.runanalysis import analyze_run
-from jamflow.runfile import FrameData, RunWriter, open_run
 from jamflow.synthetic import lattice_network
 from jamflow.thinning import FrameStore, parse_row_analysis
 

@@ -195,10 +195,10 @@ def test_real_run_produces_tables_and_figures(finished_campaign):
 
 @pytest.mark.slow
 def test_every_quasistatic_frame_is_force_balanced(finished_campaign):
-    # the residuals in the table come from each frame's stored contacts (jamflow.forcebalance),
+    # the residuals in the table come from each frame's stored contacts (jamflow.io.forcebalance),
     # not from LAMMPS's counters; recompute them from the run files as well
-    from jamflow.forcebalance import frame_balance
-    from jamflow.runfile import open_run
+    from jamflow.io.forcebalance import frame_balance
+    from jamflow.io.runfile import open_run
 
     work = finished_campaign
     frames = pd.read_csv(work / "results/aggregate/frames.csv")

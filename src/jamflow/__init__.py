@@ -3,7 +3,7 @@
 The package is organised one module per topic:
 
 - :mod:`jamflow.rigidity`   -- the (k, l) pebble game, rigid clusters, stressed regions
-- :mod:`jamflow.network`    -- the contact network of one frame in a sheared periodic box
+- :mod:`jamflow.io.network`    -- the contact network of one frame in a sheared periodic box
 - :mod:`jamflow.rattlers`   -- recursive rattler removal (SI section III)
 - :mod:`jamflow.mobilization` -- mobilized (sliding) contacts (SI section VI)
 - :mod:`jamflow.percolation` -- winding-number percolation of rigid clusters (SI section IV)

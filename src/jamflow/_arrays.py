@@ -1,6 +1,6 @@
 """The one read-only helper: results are handed out as arrays nobody can change by accident.
 
-A :class:`~jamflow.network.ContactNetwork`, a pebble game's result and a frame's analysis
+A :class:`~jamflow.io.network.ContactNetwork`, a pebble game's result and a frame's analysis
 result are frozen dataclasses whose arrays are shared with the caller and with cached
 properties; a write into one of them would silently change every later answer, so they are
 made read-only where they are built.

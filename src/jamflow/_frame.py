@@ -20,7 +20,7 @@ caller particle, as before.
 
 The geometry is computed once here (:func:`local_contacts`): distance, overlap, normal, force on
 ``i``, ``|f_t|``, ``|f|`` and the force ratio, with the same floating-point expressions as the
-properties of :class:`jamflow.network.ContactNetwork`, so masks built from them are identical.
+properties of :class:`jamflow.io.network.ContactNetwork`, so masks built from them are identical.
 """
 
 from __future__ import annotations

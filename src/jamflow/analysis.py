@@ -40,8 +40,8 @@ import numpy as np
 
 from jamflow import _frame
 from jamflow._arrays import read_only
+from jamflow.io.network import FINITE_FORCE, ContactNetwork
 from jamflow.mobilization import default_epsilon
-from jamflow.network import FINITE_FORCE, ContactNetwork
 from jamflow.percolation import _windings_local
 from jamflow.rattlers import _remove_rattlers, check_rattler_rule, min_contact_angle
 from jamflow.rigidity import PebbleGameResult, check_kl, pebble_game, pebble_game_local
@@ -52,7 +52,7 @@ from jamflow.stress import kinetic_stress, pressure
 #: forces being defined as P > 1e-7"): it is unjammed and has no percolating rigid cluster
 JAMMED_PRESSURE = FINITE_FORCE
 
-#: contact criteria of :meth:`jamflow.network.ContactNetwork.contact_mask`
+#: contact criteria of :meth:`jamflow.io.network.ContactNetwork.contact_mask`
 CONTACT_RULES = ("geometric", "force", "gap")
 
 
@@ -73,7 +73,7 @@ class AnalysisParams:
     contacts : {"geometric", "force", "gap"}
         Which contacts count for rattlers, Z and the graph: every touching pair, only those
         with ``|f| >= finite_force``, or every pair of a network built by
-        :meth:`~jamflow.network.ContactNetwork.with_gap_contacts` (contacts by gap).
+        :meth:`~jamflow.io.network.ContactNetwork.with_gap_contacts` (contacts by gap).
     finite_force : float
         Threshold of a finite (force-bearing) contact, 1e-7 in the SI.
     k, l : int or None

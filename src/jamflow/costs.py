@@ -17,7 +17,7 @@ The figures are models with measured constants, not guesses:
   simulate job's wall time from below: ``wall h/run`` is the larger of LAMMPS on its ranks and
   this work on one core.
 * **Disk**: a frame that keeps its arrays takes :func:`frame_bytes` (the lean layout of
-  :mod:`jamflow.runfile`: its per-particle and per-contact bytes from the layout itself, plus
+  :mod:`jamflow.io.runfile`: its per-particle and per-contact bytes from the layout itself, plus
   a measured per-frame overhead); a frame thinned by ``store_every`` takes
   :data:`THINNED_FRAME_BYTES` plus ``ROW_BYTES`` per recorded analysis variant.
 
@@ -53,8 +53,8 @@ import math
 from dataclasses import dataclass
 
 from jamflow.campaign import Campaign, Entry
+from jamflow.io.runfile import lean_bytes_per_row
 from jamflow.params import TABLE_I_DT, ParameterSet, converged_dt
-from jamflow.runfile import lean_bytes_per_row
 from jamflow.simulate.plan import make_plan
 from jamflow.simulate.plugin import expected
 

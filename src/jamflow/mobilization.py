@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from jamflow.network import FINITE_FORCE, ContactNetwork
+from jamflow.io.network import FINITE_FORCE, ContactNetwork
 
 #: SI section VI: the thresholds used for the two friction coefficients of the paper.
 DEFAULT_EPSILON = {1.0: 1e-12, 0.1: 1e-8}

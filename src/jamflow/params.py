@@ -69,7 +69,7 @@ RELAX_DT_FRACTION = relaxers.RELAX_DT_FRACTION
 DAMPED_RELAX_DT_PRODUCT = relaxers.DAMPED_RELAX_DT_PRODUCT
 #: A frame is balanced when max|F| and max|T| are below ``qs_tol`` and also below this
 #: fraction of its mean normal contact force (torques: of that force times the small radius),
-#: or when every contact force is below ``qs_tol`` (:mod:`jamflow.forcebalance`)
+#: or when every contact force is below ``qs_tol`` (:mod:`jamflow.io.forcebalance`)
 QS_TOL_REL = 0.01
 
 

@@ -16,7 +16,7 @@ the same):
   (``pseudo_force_free = False``).
 - **Contacts by gap** (``contact_gap = delta``): every pair with surface gap
   ``h_ij = |r_ij| - (R_i + R_j) < delta sigma`` (sigma the small diameter) in the sheared box,
-  from the stored positions (:meth:`jamflow.network.ContactNetwork.with_gap_contacts`). A
+  from the stored positions (:meth:`jamflow.io.network.ContactNetwork.with_gap_contacts`). A
   force-free frame's own contact list holds only the overlaps left where the quench stopped,
   which measure the relaxation, not the structure. Without ``contact_gap`` the frame's
   listed contacts are used (``params.contacts``), as before.
@@ -63,7 +63,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from jamflow.analysis import ROW_COLUMNS, AnalysisParams, FrameAnalysis, FrameResult, analyze_frame
-from jamflow.network import FINITE_FORCE, ContactNetwork
+from jamflow.io.network import FINITE_FORCE, ContactNetwork
 from jamflow.rattlers import find_rattlers
 from jamflow.stress import pressure, stress_tensor
 

@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 
 from jamflow._graph import incidence
-from jamflow.network import ContactNetwork
+from jamflow.io.network import ContactNetwork
 
 RATTLER_RULES = ("angle", "one_contact")
 

@@ -1,6 +1,6 @@
 """Analyse every frame of a per-run HDF5 file into the per-frame table.
 
-This is the glue between :mod:`jamflow.runfile` (what LAMMPS produced) and
+This is the glue between :mod:`jamflow.io.runfile` (what LAMMPS produced) and
 :mod:`jamflow.analysis` (what one frame means): it reads the run's parameter set for mu, adds
 the run's identity (set, protocol, rate, seed, N) and each frame's strain and convergence flags
 to the rows, and returns a pandas DataFrame.
@@ -15,7 +15,8 @@ from pathlib import Path
 import pandas as pd
 
 from jamflow.analysis import AnalysisParams, FrameAnalysis
-from jamflow.forcebalance import balance_meta
+from jamflow.io.forcebalance import balance_meta
+from jamflow.io.runfile import open_run
 from jamflow.params import QS_TOL_REL
 from jamflow.pseudofrictional import (
     DEFAULT_PSEUDO_RULE,
@@ -25,7 +26,6 @@ from jamflow.pseudofrictional import (
     PseudoFrictionalAnalysis,
 )
 from jamflow.rattlers import default_rattler_rule
-from jamflow.runfile import open_run
 
 
 def run_identity(attrs: dict) -> dict:
@@ -113,7 +113,7 @@ def frame_network(fr):
 
 
 def thinned_rows(frame, attrs: dict, variants: list[dict]) -> dict[str, dict]:
-    """The analysis columns of ``frame`` (a :class:`~jamflow.runfile.Frame`) for each variant
+    """The analysis columns of ``frame`` (a :class:`~jamflow.io.runfile.Frame`) for each variant
     (keyword arguments of :func:`run_analysis`), by row key: what a frame whose contacts are
     thinned away keeps, computed exactly as :func:`analyze_run` computes rows."""
     network = frame_network(frame)
@@ -130,7 +130,7 @@ def relaxation_columns(fmeta: dict, arrays: dict, params: dict) -> dict:
     """``force_balanced fmax_contacts tmax_contacts relax_time`` of a frame.
 
     Run files written before the force-balance check lack them: the residuals are then
-    recomputed from the stored contacts (:mod:`jamflow.forcebalance`) against the run's
+    recomputed from the stored contacts (:mod:`jamflow.io.forcebalance`) against the run's
     ``qs_tol``, and the relaxation time is relax_steps x the model's dt (the only relaxation
     dt there was).
     """

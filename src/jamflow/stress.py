@@ -3,7 +3,7 @@
     sigma_ab = (1/V) sum_i m_i v_ia v_ib  -  (1/V) sum_contacts r_a f_b
 
 with ``r`` the branch vector from particle i to j and ``f`` the contact force on i (see
-:mod:`jamflow.network`), ``V`` the box area. Compression is positive: for a repulsive contact
+:mod:`jamflow.io.network`), ``V`` the box area. Compression is positive: for a repulsive contact
 ``-r (x) f = f_n d n (x) n``. The SI writes the same sum as ``f (x) r`` without the 1/V on the
 kinetic term; we divide both terms by V and put the branch index first, which is the ordering of
 LAMMPS's pressure tensor (``P_xy = sum b_x f_y / V``), so ``sigma`` equals LAMMPS's ``pxy`` etc.
@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from jamflow.network import ContactNetwork
+from jamflow.io.network import ContactNetwork
 
 
 def streaming_velocity(positions: np.ndarray, shear_rate: float, ylo: float = 0.0

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from jamflow.network import Box, ContactNetwork
+from jamflow.io.network import Box, ContactNetwork
 
 
 def triangular_lattice(nx: int, ny: int, spacing: float = 1.0, tilt_sites: int = 0):

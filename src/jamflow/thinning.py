@@ -22,10 +22,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from jamflow.analysis_options import parse_analysis_options
-from jamflow.forcebalance import balance_meta
+from jamflow.io.forcebalance import balance_meta
+from jamflow.io.runfile import FrameData, RunWriter
 from jamflow.params import QS_TOL_REL
 from jamflow.runanalysis import thinned_rows
-from jamflow.runfile import FrameData, RunWriter
 
 
 def parse_row_analysis(options: str) -> dict:

@@ -34,7 +34,7 @@ def parse_labels(items):
 
 def run_state(path: Path) -> tuple[str, str]:
     """(status, one line naming the status and the frames present) of a run file."""
-    from jamflow.runfile import open_run
+    from jamflow.io.runfile import open_run
 
     with open_run(path) as run:
         status = str(run.attrs.get("status", "unknown"))

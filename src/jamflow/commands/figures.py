@@ -186,8 +186,8 @@ def _load_frame(args):
         network, labels = F.load_network_npz(args.network)
         mu = args.mu if args.mu is not None else network.meta.get("mu")
         return network, labels, mu
+    from jamflow.io.runfile import open_run
     from jamflow.runanalysis import run_identity
-    from jamflow.runfile import open_run
 
     with open_run(args.run) as run:
         try:
@@ -227,8 +227,8 @@ def _load_pooled_frames(args):
 
     Returns ``(networks, mu, description of the pooled frames for the caption)``.
     """
+    from jamflow.io.runfile import open_run
     from jamflow.runanalysis import run_identity
-    from jamflow.runfile import open_run
 
     unbalanced, flagged = _unbalanced_keys(args.tables)
     networks, mus, strains, idents, n_left_out = [], set(), [], [], 0

@@ -33,7 +33,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from jamflow.ingest import ingest
+    from jamflow.io.ingest import ingest
     from jamflow.params import get_parameter_set, load_sets_file, parse_overrides
 
     params = None

@@ -36,8 +36,8 @@ from jamflow.figures._common import (
     sci,
     select,
 )
+from jamflow.io.network import FINITE_FORCE
 from jamflow.mobilization import default_epsilon
-from jamflow.network import FINITE_FORCE
 
 #: Columns that split an aggregated selection into separately drawn curves.
 GROUP_COLS: tuple[str, ...] = ("set", "N", "epsilon", "protocol", "rate")

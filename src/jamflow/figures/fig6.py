@@ -38,7 +38,7 @@ from jamflow.figures.campaign import (
     _zline,
     si_epsilon,
 )
-from jamflow.network import FINITE_FORCE
+from jamflow.io.network import FINITE_FORCE
 from jamflow.pseudofrictional import DEFAULT_PSEUDO_RULE
 
 _FIG6_Q = (

@@ -1,6 +1,6 @@
 """Figures of one frame: Fig. 1b (normal force against contact angle) and the packing picture.
 
-Both take a :class:`jamflow.network.ContactNetwork`; the packing picture also needs the
+Both take a :class:`jamflow.io.network.ContactNetwork`; the packing picture also needs the
 frame's analysis result, any object with the attributes of ``jamflow.analysis.FrameResult``:
 ``rattler`` (N,) bool, ``vertex_cluster`` (N,) int (-1 = in no rigid cluster, or a rattler),
 ``largest_cluster`` (int label or -1) and optionally ``mobilized`` (C,) bool.
@@ -18,7 +18,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon
 
 from jamflow.figures._common import UNIT_FORCE, empty_panel, new_figure, save, sci
-from jamflow.network import FINITE_FORCE, ContactNetwork
+from jamflow.io.network import FINITE_FORCE, ContactNetwork
 
 # -- Fig. 1b -----------------------------------------------------------------------------
 

@@ -5,7 +5,7 @@ work directory next to the run file (``run.h5`` -> ``run.lammps/``) and runs the
 ``lmp`` executable (under an MPI launcher when ``ranks > 1``). LAMMPS writes one per-atom and
 one local dump per frame, a restart file at every frame boundary and a marker line in
 ``frames.txt`` once a frame is complete. jamflow follows ``frames.txt``, converts every complete
-frame into the run file (:mod:`jamflow.runfile`), flushes it, and then deletes the frame's dumps
+frame into the run file (:mod:`jamflow.io.runfile`), flushes it, and then deletes the frame's dumps
 and the older restart files. ``cd run.lammps && lmp -in run.in`` reruns a run by hand.
 
 Resuming (``resume=True``) continues from the restart file of the last frame in the run file;

@@ -8,10 +8,10 @@ import time
 from pathlib import Path
 from typing import Any
 
-from jamflow.dumps import build_frame, read_dump
-from jamflow.forcebalance import balance_meta
+from jamflow.io.dumps import build_frame, read_dump
+from jamflow.io.forcebalance import balance_meta
+from jamflow.io.runfile import FrameData, RunWriter
 from jamflow.params import ParameterSet
-from jamflow.runfile import FrameData, RunWriter
 from jamflow.simulate.plan import RunPlan
 from jamflow.simulate.resume import _drop_old_restarts, read_markers
 from jamflow.thinning import FrameStore

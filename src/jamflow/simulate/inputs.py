@@ -232,7 +232,7 @@ def prepare_block(ps: ParameterSet, seed: int) -> str:
     )
 
 
-#: what a frame stores (read back by :mod:`jamflow.dumps`): per-atom state, and per contact
+#: what a frame stores (read back by :mod:`jamflow.io.dumps`): per-atom state, and per contact
 #: the ids, the normal and the tangential force on atom 1 and x_1 - x_2
 ATOM_COLUMNS = "id type radius mass x y ix iy vx vy omegaz fx fy tqz"
 ATOM_MODIFY = "sort id format float %.17g"
@@ -331,14 +331,14 @@ def at_rest_frame(tag: str) -> str:
 
 
 #: LAMMPS stops a relaxation at this fraction of ``qs_tol`` (and of ``qs_tol_rel`` and of the
-#: force-free floor): the independent check in Python (:mod:`jamflow.forcebalance`) sums the
+#: force-free floor): the independent check in Python (:mod:`jamflow.io.forcebalance`) sums the
 #: dumped contacts again, in another order, and a frame relaxed just to the tolerance must not
 #: fail it by rounding
 LAMMPS_TOL_FRACTION = 0.5
 
 
 def balanced(ps: ParameterSet) -> str:
-    """LAMMPS expression of :meth:`jamflow.forcebalance.Balance.balanced` at
+    """LAMMPS expression of :meth:`jamflow.io.forcebalance.Balance.balanced` at
     :data:`LAMMPS_TOL_FRACTION` of each threshold, in the variables ``fm`` and ``tm`` (the
     relaxer's largest force and torque imbalance) and the model block's computes of the normal
     contact forces (``cfa`` mean, ``cfx`` max, ``cfm`` min): max|F|, max|T| below ``qs_tol``

@@ -12,8 +12,8 @@ import shutil
 from pathlib import Path
 from typing import Any
 
+from jamflow.io.runfile import RunWriter, open_run
 from jamflow.params import ParameterSet
-from jamflow.runfile import RunWriter, open_run
 from jamflow.simulate.inputs import preparation_info
 from jamflow.simulate.plan import RunPlan, workdir_for
 from jamflow.simulate.record import run_attrs

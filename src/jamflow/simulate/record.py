@@ -9,8 +9,8 @@ from pathlib import Path
 from typing import Any
 
 from jamflow import __version__
+from jamflow.io.runfile import RunWriter
 from jamflow.params import ParameterSet
-from jamflow.runfile import RunWriter
 from jamflow.simulate.inputs import preparation_info
 from jamflow.simulate.plan import Plan
 

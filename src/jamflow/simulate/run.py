@@ -14,9 +14,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from jamflow.io.runfile import RunWriter
+from jamflow.io.runlock import WriterLock
 from jamflow.params import ParameterSet
-from jamflow.runfile import RunWriter
-from jamflow.runlock import WriterLock
 from jamflow.simulate.frames import FrameCollector
 from jamflow.simulate.plan import RunPlan, workdir_for
 from jamflow.simulate.process import SimulationError, lammps_version, run_lammps
@@ -72,9 +72,9 @@ def simulate(run: RunPlan, resume: bool = False, overwrite: bool = False,
     must match); without it an existing file is an error unless ``overwrite``. ``keep_files``
     keeps LAMMPS's dumps and restart files after their frames are stored.
 
-    The run holds the writer lock of its run file (:class:`jamflow.runlock.WriterLock`) from
+    The run holds the writer lock of its run file (:class:`jamflow.io.runlock.WriterLock`) from
     before it touches the file or its work directory until it returns: a second writer of the
-    same path gets :class:`jamflow.runlock.RunLocked` and changes nothing. ``overwrite`` of an
+    same path gets :class:`jamflow.io.runlock.RunLocked` and changes nothing. ``overwrite`` of an
     existing file runs into :func:`overwrite_path` and its own work directory, and replaces the
     old file and work directory only once the new run is complete; until then (and if it fails
     or is killed) the old run is untouched.

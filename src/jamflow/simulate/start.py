@@ -8,7 +8,7 @@ import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
-from jamflow.runfile import RunWriter
+from jamflow.io.runfile import RunWriter
 from jamflow.simulate.inputs import DATA_FILE, fresh_input, initial_data, resume_input
 from jamflow.simulate.packing import start_from_packing
 from jamflow.simulate.plan import RunPlan

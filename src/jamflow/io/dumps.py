@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from jamflow.network import Box
-from jamflow.runfile import FrameData
+from jamflow.io.network import Box
+from jamflow.io.runfile import FrameData
 
 ATOM_REQUIRED = ("id", "type", "radius", "x", "y", "ix", "iy")
 ATOM_OPTIONAL = ("mass", "vx", "vy", "omegaz", "fx", "fy", "tqz")

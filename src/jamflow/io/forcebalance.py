@@ -89,7 +89,7 @@ def contact_sums(radius: np.ndarray, ci: np.ndarray, cj: np.ndarray, fn: np.ndar
 
 def frame_contact_sums(arrays) -> tuple[np.ndarray, np.ndarray]:
     """:func:`contact_sums` of a frame given as its arrays (keys ``radius ci cj fn ft
-    branch``, as in :class:`jamflow.runfile.FrameData`)."""
+    branch``, as in :class:`jamflow.io.runfile.FrameData`)."""
     return contact_sums(*(np.asarray(arrays[k]) for k in ("radius", "ci", "cj", "fn")),
                         np.asarray(arrays["ft"]).reshape(-1, 2),
                         np.asarray(arrays["branch"]).reshape(-1, 2))

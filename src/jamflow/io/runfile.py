@@ -58,9 +58,9 @@ from typing import Any
 import h5py
 import numpy as np
 
-from jamflow.forcebalance import frame_contact_sums as contact_sums
-from jamflow.network import Box, ContactNetwork
-from jamflow.runlock import RunLocked, lock_holder
+from jamflow.io.forcebalance import frame_contact_sums as contact_sums
+from jamflow.io.network import Box, ContactNetwork
+from jamflow.io.runlock import RunLocked, lock_holder
 
 FORMAT = "jamflow-run"
 FORMAT_VERSION = 2
@@ -261,7 +261,7 @@ class Frame:
 
     @property
     def network(self) -> ContactNetwork:
-        """The frame as a :class:`~jamflow.network.ContactNetwork`.
+        """The frame as a :class:`~jamflow.io.network.ContactNetwork`.
 
         The normal force keeps its sign: a contact whose normal force came out attractive
         (possible only while a damped contact separates fast) has ``fn < 0``; how many there
@@ -569,6 +569,6 @@ def open_run(path: str | Path) -> RunReader:
 
 
 def load_frame(path: str | Path, k: int) -> ContactNetwork:
-    """Frame ``k`` of the run file at ``path`` as a :class:`~jamflow.network.ContactNetwork`."""
+    """Frame ``k`` of the run file at ``path`` as a :class:`~jamflow.io.network.ContactNetwork`."""
     with open_run(path) as run:
         return run.frame(k).network

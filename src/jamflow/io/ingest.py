@@ -2,11 +2,11 @@
 
 Input: per-atom ``dump custom`` file(s) and contact ``dump local`` file(s) (one or many snapshots
 per file, file names may be globs). Snapshots are paired by timestep. The expected columns are
-listed in :mod:`jamflow.dumps`; a missing column is an error that names it.
+listed in :mod:`jamflow.io.dumps`; a missing column is an error that names it.
 
 The strain of each frame is ``rate * dt * (step - first step)`` when ``strain_rate`` and ``dt``
 are given, and otherwise the box tilt ``xy / Ly`` with LAMMPS's flips undone
-(:func:`jamflow.dumps.unwrap_strain`).
+(:func:`jamflow.io.dumps.unwrap_strain`).
 """
 
 from __future__ import annotations
@@ -19,10 +19,10 @@ from typing import Any
 import numpy as np
 
 from jamflow import __version__
-from jamflow.dumps import DumpBlock, DumpError, build_frame, read_dump, unwrap_strain
+from jamflow.io.dumps import DumpBlock, DumpError, build_frame, read_dump, unwrap_strain
+from jamflow.io.runfile import RunWriter
+from jamflow.io.runlock import WriterLock
 from jamflow.params import ParameterSet
-from jamflow.runfile import RunWriter
-from jamflow.runlock import WriterLock
 
 
 def expand(patterns: list[str] | str) -> list[Path]:
@@ -73,7 +73,7 @@ def ingest(
     """Convert the dumps into a run file at ``out``; return its path.
 
     ``store_forces`` keeps the dumps' per-atom forces and torques; otherwise the run file
-    recomputes them from the contacts on load (:mod:`jamflow.runfile`).
+    recomputes them from the contacts on load (:mod:`jamflow.io.runfile`).
     """
     out = Path(out)
     if out.exists() and not overwrite:
