@@ -182,9 +182,9 @@ def memory_child(path: str, k: int, seed: int) -> None:
 
 
 def extract(args) -> int:
+    from jamflow.analysis.run import frame_network
     from jamflow.figures.frame import save_network_npz
     from jamflow.io.runfile import open_run
-    from jamflow.runanalysis import frame_network
 
     with open_run(args.extract) as run:
         q = args.frame % run.n_frames

@@ -9,7 +9,7 @@ Two inputs:
 
 Each frame is analysed with pseudo_mu = inf and 1 and both force solutions (``least_friction``,
 the default, and ``forced``). The time is dominated by the linear programs of
-:func:`jamflow.pseudofrictional.solve_pseudo_forces` (HiGHS); ``pairs`` is the part spent
+:func:`jamflow.analysis.pseudofrictional.solve_pseudo_forces` (HiGHS); ``pairs`` is the part spent
 finding the pairs within the gap. Prints per (N, input, mu, rule): frames, median and largest
 seconds per frame.
 
@@ -25,9 +25,9 @@ import time
 
 import numpy as np
 
+from jamflow.analysis.pseudofrictional import PSEUDO_RULES, analyze_pseudo_frictional
+from jamflow.analysis.synthetic import lattice_network
 from jamflow.io.network import ContactNetwork
-from jamflow.pseudofrictional import PSEUDO_RULES, analyze_pseudo_frictional
-from jamflow.synthetic import lattice_network
 
 
 def jittered_lattice(n_side: int, keep: float, seed: int = 0) -> ContactNetwork:
@@ -41,8 +41,8 @@ def jittered_lattice(n_side: int, keep: float, seed: int = 0) -> ContactNetwork:
 
 def run_frames(paths, every: int):
     """Force-free frames of the run files (every ``every``-th): (label, network) pairs."""
+    from jamflow.analysis.stress import pressure, stress_tensor
     from jamflow.io.runfile import open_run
-    from jamflow.stress import pressure, stress_tensor
 
     for path in paths:
         with open_run(path) as run:

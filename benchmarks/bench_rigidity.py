@@ -6,7 +6,7 @@ percolation, just above it, deep in the rigid phase):
 - ``lattice``: bond-diluted periodic triangular lattices, vertices numbered row by row
   (spatially ordered ids), contacts in random order;
 - ``overlap``: overlap networks of the SI's 50:50 bidisperse disks at uniformly random
-  positions (``jamflow.synthetic.overlap_network``): vertex ids random in space, as LAMMPS
+  positions (``jamflow.analysis.synthetic.overlap_network``): vertex ids random in space, as LAMMPS
   atom ids are, and contacts in random order. The mean overlap number sets the regime.
 
 Two games: frictional (3, 2) with 10 % of the contacts mobilized (single edges), the rest
@@ -43,8 +43,8 @@ import time
 import numpy as np
 
 from jamflow.analysis import AnalysisParams, analyze_frame
-from jamflow.rigidity import pebble_game
-from jamflow.synthetic import lattice_network, overlap_network
+from jamflow.analysis.rigidity import pebble_game
+from jamflow.analysis.synthetic import lattice_network, overlap_network
 
 # Regime parameters: the bond-keeping fraction of the lattice, the mean overlap number of the
 # overlap network. Lattice: (3, 2) with 10 % mobilized percolates near keep ~ 0.55 (0.60 gives

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from jamflow.analysis.run import analyze_run
 from jamflow.io.runfile import open_run
-from jamflow.runanalysis import analyze_run
 from jamflow.simulate import run_simulation
 
 CONVENTIONS = {

@@ -4,7 +4,7 @@
         results/IV/quasistatic/rate~0/seed~1/run.h5 [--every 10] [--blowup]
 
 For every ``--every``-th frame of each run: the largest frequency omega_real of the contact
-springs linearized around the frame (:mod:`jamflow.linear_modes`: normal springs and, with
+springs linearized around the frame (:mod:`jamflow.analysis.linear_modes`: normal springs and, with
 friction, tangential ones with the spins), against the bound omega_bound of
 :meth:`jamflow.params.ParameterSet.contact_mode_frequencies`, and dt * omega_real at the quench's
 default relax dt (0.9 of its bound) and at the dt of the relaxer before issue 17 (0.06 for II and
@@ -30,8 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from jamflow.analysis.linear_modes import fastest_contact_mode
 from jamflow.io.runfile import open_run
-from jamflow.linear_modes import fastest_contact_mode
 from jamflow.params import ParameterSet
 from jamflow.simulate import SimulationError, model_block, run_lammps
 from jamflow.simulate.inputs import contact_law

@@ -43,9 +43,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from jamflow.analysis.run import analyze_run
 from jamflow.io.runfile import open_run
 from jamflow.params import get_parameter_set
-from jamflow.runanalysis import analyze_run
 from jamflow.simulate import prepare_packing, run_simulation
 
 OBSERVABLES = ("shear_stress", "pressure", "Z", "Z_NR", "n_m", "Z_mu")

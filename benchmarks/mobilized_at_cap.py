@@ -30,9 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
+from jamflow.analysis.stress import pressure, stress_tensor
 from jamflow.io.network import FINITE_FORCE
 from jamflow.io.runfile import open_run
-from jamflow.stress import pressure, stress_tensor
 
 #: upper edges of the histogram of 1 - |f_t| / (mu |f_n|); the first bin is "on the cap"
 GAP_EDGES = (1e-12, 1e-10, 1e-8, 1e-6, 1e-4, 1e-2)

@@ -3,7 +3,7 @@
     python benchmarks/pseudo_gap_scan.py results/F0_8*/quasistatic/rate~0/seed~*/run.h5 \
         [--gaps 1e-6 1e-4 1e-3 1e-2] [--mu inf 1.0] [--out scan.csv]
 
-Analyses every frame of each run (``jamflow.runanalysis.analyze_run``, the code the campaign's
+Analyses every frame of each run (``jamflow.analysis.run.analyze_run``, the code the campaign's
 analyze jobs run) with contacts by gap delta for each ``--gaps`` value and each pseudo-frictional
 friction, and prints, per set, friction and gap (``jamflow.aggregate.pseudo_frictional_summary``):
 the frames analysed (force-free) and left out (finite forces), the mean Z, Z_NR, n_m and Z_mu,
@@ -24,7 +24,7 @@ import time
 import pandas as pd
 
 from jamflow.aggregate import pseudo_frictional_summary
-from jamflow.runanalysis import analyze_run
+from jamflow.analysis.run import analyze_run
 
 
 def main(argv=None) -> int:

@@ -56,11 +56,11 @@ import pandas as pd
 from bench_relax import run_and_read, step_and_relax_input
 
 from jamflow.analysis import AnalysisParams, analyze_frame
+from jamflow.analysis.rattlers import default_rattler_rule
+from jamflow.analysis.run import analyze_run
 from jamflow.io.forcebalance import frame_balance
 from jamflow.io.runfile import open_run
 from jamflow.params import get_parameter_set
-from jamflow.rattlers import default_rattler_rule
-from jamflow.runanalysis import analyze_run
 from jamflow.simulate.prepare import prepare_packing
 from jamflow.simulate.run import run_simulation
 

@@ -26,10 +26,10 @@ import numpy as np
 from bench_relax import run_and_read, step_and_relax_input
 
 from jamflow.analysis import AnalysisParams, analyze_frame
+from jamflow.analysis.rattlers import default_rattler_rule
 from jamflow.io.forcebalance import frame_balance
 from jamflow.io.runfile import open_run
 from jamflow.params import get_parameter_set
-from jamflow.rattlers import default_rattler_rule
 from jamflow.simulate.run import run_simulation
 
 STRAIN_STEP = {"IV": 0.0025, "II": 0.005, "F0": 0.005}

@@ -14,8 +14,8 @@ from collections import deque
 
 import numpy as np
 
+from jamflow.analysis.rigidity import pebble_game
 from jamflow.io.network import ContactNetwork
-from jamflow.rigidity import pebble_game
 
 
 def contact_mask(net: ContactNetwork, rule: str) -> np.ndarray:

@@ -660,7 +660,7 @@ def test_packing_picture_rejects_mismatched_result(tmp_path):
 
 
 def test_packing_picture_with_the_real_analysis(tmp_path):
-    analysis = pytest.importorskip("jamflow.analysis")
+    analysis = pytest.importorskip("jamflow.analysis.frame")
     net = lattice_network()
     params = analysis.AnalysisParams(mu=1.0, epsilon=1e-12, weak_as_sliding=False, k=3, l=2)
     res = analysis.analyze_frame(net, params)

@@ -1,4 +1,5 @@
-"""The fast per-frame analysis (one locality order, ``jamflow._frame``) against plain references.
+"""The fast per-frame analysis (one locality order, ``jamflow.analysis._frame_passes``) against
+plain references.
 
 ``tests/reference_frame.py`` recomputes every stage in the network's own numbering with plain
 loops (rattlers to the fixpoint, mobilization per contact, the plain pebble game in caller
@@ -18,12 +19,12 @@ import numpy as np
 import pytest
 
 import reference_frame as ref
-from jamflow import _frame
 from jamflow.analysis import ROW_COLUMNS, AnalysisParams, analyze_frame
+from jamflow.analysis import _frame_passes as _frame
+from jamflow.analysis.percolation import _windings_local, cluster_percolation
+from jamflow.analysis.rigidity._locality import spatial_order
+from jamflow.analysis.synthetic import overlap_network
 from jamflow.io.network import ContactNetwork
-from jamflow.percolation import _windings_local, cluster_percolation
-from jamflow.rigidity._locality import spatial_order
-from jamflow.synthetic import overlap_network
 
 ROOT = Path(__file__).resolve().parents[1]
 SUMS = {"sxx", "sxy", "syx", "syy", "pressure", "shear_stress", "mean_contact_force",
@@ -259,8 +260,8 @@ def test_stored_frames_equal_plain_reference(net):
 
 
 def test_stored_run_frames_equal_plain_reference():
+    from jamflow.analysis.run import frame_network
     from jamflow.io.runfile import open_run
-    from jamflow.runanalysis import frame_network
 
     with open_run(ROOT / "tests" / "data" / "run_v1.h5") as run:
         for q in range(run.n_frames):

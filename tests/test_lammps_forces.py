@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
+from jamflow.analysis.mobilization import mobilized_contacts
 from jamflow.io.dumps import build_frame, read_dump
-from jamflow.mobilization import mobilized_contacts
 from jamflow.params import get_parameter_set
 from jamflow.simulate import model_block, run_lammps
 from jamflow.simulate.inputs import protocol_block

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from jamflow.analysis.stress import stress_tensor
 from jamflow.io.dumps import build_frame, read_dump
 from jamflow.io.network import ContactNetwork
 from jamflow.io.runfile import open_run
@@ -10,7 +11,6 @@ from jamflow.params import ParameterSet
 from jamflow.simulate import model_block, run_lammps, run_simulation
 from jamflow.simulate.inputs import protocol_block
 from jamflow.simulate.plan import make_plan
-from jamflow.stress import stress_tensor
 from lammps_helpers import params, system_input
 
 pytestmark = pytest.mark.slow

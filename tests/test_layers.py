@@ -18,15 +18,11 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 
 #: lowest first; a module belongs to the first layer naming it or one of its parent packages
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
-    ("foundation", ("jamflow", "jamflow._arrays", "jamflow._graph", "jamflow.params",
+    ("foundation", ("jamflow", "jamflow._arrays", "jamflow.analysis._graph", "jamflow.params",
                     "jamflow.relaxers")),
-    ("data", ("jamflow.io", "jamflow.stress", "jamflow.synthetic")),
-    ("analysis", ("jamflow.rigidity", "jamflow._frame", "jamflow.rattlers",
-                  "jamflow.mobilization", "jamflow.percolation", "jamflow.contacts",
-                  "jamflow.analysis",
-                  "jamflow.pseudofrictional", "jamflow.runanalysis", "jamflow.analysis_options",
-                  "jamflow.thinning", "jamflow.aggregate", "jamflow.transition",
-                  "jamflow.linear_modes")),
+    ("data", ("jamflow.io", "jamflow.analysis.stress", "jamflow.analysis.synthetic")),
+    ("analysis", ("jamflow.analysis", "jamflow.thinning", "jamflow.aggregate",
+                  "jamflow.transition")),
     ("simulation", ("jamflow.simulate",)),
     ("planning", ("jamflow.campaign", "jamflow.configschema", "jamflow.costs",
                   "jamflow.resources")),

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
+from jamflow.analysis.stress import pressure, stress_tensor
 from jamflow.io.network import Box, ContactNetwork
-from jamflow.stress import pressure, stress_tensor
 
 
 def test_image_shift_follows_tilt():

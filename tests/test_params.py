@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 import yaml
 
-from jamflow.linear_modes import fastest_contact_mode
+from jamflow.analysis.linear_modes import fastest_contact_mode
+from jamflow.analysis.synthetic import lattice_network
 from jamflow.params import (
     BUILTIN_SETS,
     DAMPING_DT_PRODUCT,
@@ -18,7 +19,6 @@ from jamflow.params import (
     get_parameter_set,
     load_sets_file,
 )
-from jamflow.synthetic import lattice_network
 
 
 def test_table_one_rows():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from brute_force import BruteSparsity
-from jamflow.rigidity import pebble_game
+from jamflow.analysis.rigidity import pebble_game
 
 TRIANGLE = [[0, 1], [1, 2], [2, 0]]
 SQUARE = [[0, 1], [1, 2], [2, 3], [3, 0]]

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from jamflow.analysis import ROW_COLUMNS, AnalysisParams, FrameAnalysis, analyze_frame
+from jamflow.analysis.percolation import cluster_percolation
+from jamflow.analysis.synthetic import lattice_network, triangular_lattice
 from jamflow.io.network import ContactNetwork
-from jamflow.percolation import cluster_percolation
-from jamflow.synthetic import lattice_network, triangular_lattice
 
 
 def rows_and_cols(nx, ny):

@@ -15,17 +15,17 @@ import pandas as pd
 import pytest
 
 from jamflow.analysis import AnalysisParams, analyze_frame
-from jamflow.campaign import Campaign, ConfigError
-from jamflow.io.network import ContactNetwork
-from jamflow.pseudofrictional import (
+from jamflow.analysis.pseudofrictional import (
     PSEUDO_MODE,
     PSEUDO_RULES,
     analyze_pseudo_frictional,
     balance_matrix,
     parse_pseudo_mu,
 )
-from jamflow.pseudofrictional import solve_pseudo_forces as solve_pseudo_forces_by_rule
-from jamflow.synthetic import lattice_network
+from jamflow.analysis.pseudofrictional import solve_pseudo_forces as solve_pseudo_forces_by_rule
+from jamflow.analysis.synthetic import lattice_network
+from jamflow.campaign import Campaign, ConfigError
+from jamflow.io.network import ContactNetwork
 
 OVERLAP = 1e-3
 
@@ -413,7 +413,7 @@ def test_cli_pseudo_frictional_table(frictionless_run, tmp_path):
 
 
 def test_pseudo_refuses_frictional_runs(tmp_path):
-    from jamflow.runanalysis import _pseudo_analysis
+    from jamflow.analysis.run import _pseudo_analysis
 
     with pytest.raises(ValueError, match="frictionless runs"):
         _pseudo_analysis("run.h5", AnalysisParams(mu=1.0), 1.0, None, None, None, False, 1)
@@ -463,7 +463,7 @@ def test_a_load_rounded_to_none_carries_no_friction(monkeypatch):
     rounding, so the contact carries no friction and is not mobilized (with |ft| > 0 at
     fn = 0 the threshold |ft|/fn > mu - eps would call it mobilized; found in the default
     campaign's F0 frames)."""
-    import jamflow.pseudofrictional as P
+    import jamflow.analysis.pseudofrictional as P
 
     real = P._linprog
 

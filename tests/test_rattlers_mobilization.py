@@ -4,15 +4,15 @@ import numpy as np
 import pytest
 
 from jamflow.analysis import AnalysisParams, analyze_frame
-from jamflow.io.network import ContactNetwork
-from jamflow.mobilization import default_epsilon, force_ratio, mobilized_contacts
-from jamflow.rattlers import (
+from jamflow.analysis.mobilization import default_epsilon, force_ratio, mobilized_contacts
+from jamflow.analysis.rattlers import (
     default_rattler_rule,
     find_rattlers,
     min_contact_angle,
     two_contact_angles,
 )
-from jamflow.stress import stress_tensor
+from jamflow.analysis.stress import stress_tensor
+from jamflow.io.network import ContactNetwork
 
 
 def star(angles_deg, mu_contacts=None, box=50.0):

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from brute_force import BruteSparsity
-from jamflow.rigidity import pebble_game
+from jamflow.analysis.rigidity import pebble_game
 
 KL_CONTRACTED = [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2), (3, 3)]
 

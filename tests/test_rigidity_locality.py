@@ -1,8 +1,8 @@
 """The contracted game played in a local order: results must not depend on that order.
 
 ``pebble_game`` plays the contracted game vertex block by vertex block, with vertices numbered
-along a path through space when ``positions`` are given (``jamflow.rigidity._locality``), and
-recomputes ``independent`` in the caller's order by replaying the stressed edges region by
+along a path through space when ``positions`` are given (``jamflow.analysis.rigidity._locality``),
+and recomputes ``independent`` in the caller's order by replaying the stressed edges region by
 region. The plain game on the original graph, in the caller's order, is the reference.
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from jamflow.rigidity import _locality, pebble_game
+from jamflow.analysis.rigidity import _locality, pebble_game
 from test_rigidity_contracted import (
     assert_same_result,
     diluted_triangular,
@@ -93,7 +93,7 @@ def test_bad_positions_are_named():
 
 
 def test_overlap_network_has_exactly_the_overlapping_pairs():
-    from jamflow.synthetic import overlap_network
+    from jamflow.analysis.synthetic import overlap_network
 
     net = overlap_network(300, 5.0, rng=4)
     pos, rad = net.positions, net.radii
@@ -113,7 +113,7 @@ def test_overlap_network_has_exactly_the_overlapping_pairs():
 
 
 def test_overlap_network_mean_contact_number_follows_the_target():
-    from jamflow.synthetic import overlap_network
+    from jamflow.analysis.synthetic import overlap_network
 
     for z in (3.0, 6.0):
         net = overlap_network(4096, z, rng=5)

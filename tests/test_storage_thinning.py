@@ -4,9 +4,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from jamflow.analysis.run import analyze_run
+from jamflow.analysis.synthetic import lattice_network
 from jamflow.io.runfile import FrameData, RunWriter, open_run
-from jamflow.runanalysis import analyze_run
-from jamflow.synthetic import lattice_network
 from jamflow.thinning import FrameStore, parse_row_analysis
 
 ATTRS = {"params": {"mu": 1.0, "N": 144}, "protocol": "finite_rate", "rate": 1e-3, "seed": 4,

@@ -28,16 +28,16 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from jamflow.analysis import AnalysisParams
-from jamflow.params import converged_dt, get_parameter_set
-from jamflow.pseudofrictional import (
+from jamflow.analysis.frame import AnalysisParams
+from jamflow.analysis.pseudofrictional import (
     DEFAULT_PSEUDO_RULE,
     PSEUDO_EPSILON,
     check_pseudo_rule,
     parse_contact_gap,
     parse_pseudo_mu,
 )
-from jamflow.rattlers import default_rattler_rule
+from jamflow.analysis.rattlers import default_rattler_rule
+from jamflow.params import converged_dt, get_parameter_set
 
 PROTOCOLS = ("finite_rate", "quasistatic")
 ANALYSIS_KEYS = ("epsilon", "weak_as_sliding", "contacts", "k", "l", "rattler_rule",
@@ -93,7 +93,8 @@ def check_rate(rate: float, where: str) -> float:
 
 @dataclass(frozen=True)
 class AnalysisSettings:
-    """Settings of one analysis variant of a run (see :class:`jamflow.analysis.AnalysisParams`)."""
+    """Settings of one analysis variant of a run (see
+    :class:`jamflow.analysis.frame.AnalysisParams`)."""
 
     epsilon: float
     weak_as_sliding: bool
@@ -106,7 +107,7 @@ class AnalysisSettings:
     #: pseudo-frictional contacts by gap (delta, units of the small diameter), or None: the
     #: stored contacts that ``contacts`` counts
     contact_gap: float | None = None
-    #: pseudo-frictional force solution (jamflow.pseudofrictional.PSEUDO_RULES)
+    #: pseudo-frictional force solution (jamflow.analysis.pseudofrictional.PSEUDO_RULES)
     pseudo_rule: str | None = None
 
     @property
@@ -122,7 +123,8 @@ class AnalysisSettings:
         return key
 
     def cli_args(self) -> str:
-        if self.pseudo_mu is not None:  # its epsilon is not an input (jamflow.pseudofrictional)
+        # pseudo-frictional: its epsilon is not an input (jamflow.analysis.pseudofrictional)
+        if self.pseudo_mu is not None:
             contacts = (f"--contacts {self.contacts}" if self.contact_gap is None
                         else f"--contact-gap {self.contact_gap!r}")
             return (f"{contacts} --k {self.k} --l {self.l} --pseudo-frictional"

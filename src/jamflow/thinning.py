@@ -4,7 +4,7 @@ With ``store_every = k`` a run keeps the particles and contacts of frames 0, k, 
 its last frame; every other frame keeps its strain, step, box and LAMMPS numbers (the frame
 meta) and the per-frame analysis rows of the requested analysis variants, computed here while
 the frame is produced, by the code ``jamflow analyze`` runs
-(:func:`jamflow.runanalysis.thinned_rows`). ``jamflow analyze`` then reads those rows for the
+(:func:`jamflow.analysis.run.thinned_rows`). ``jamflow analyze`` then reads those rows for the
 thinned frames and analyses the kept ones, so its table covers every frame and equals the
 table of the unthinned run.
 
@@ -21,19 +21,19 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from jamflow.analysis_options import parse_analysis_options
+from jamflow.analysis.options import parse_analysis_options
+from jamflow.analysis.run import thinned_rows
 from jamflow.io.forcebalance import balance_meta
 from jamflow.io.runfile import FrameData, RunWriter
 from jamflow.params import QS_TOL_REL
-from jamflow.runanalysis import thinned_rows
 
 
 def parse_row_analysis(options: str) -> dict:
-    """Keyword arguments of :func:`jamflow.runanalysis.run_analysis` from ``jamflow analyze``
+    """Keyword arguments of :func:`jamflow.analysis.run.run_analysis` from ``jamflow analyze``
     options, e.g. ``"--epsilon 1e-08 --contacts geometric --k 3 --l 2"``.
 
     The options are read by ``jamflow analyze``'s own option definitions and mapping
-    (:mod:`jamflow.analysis_options`), so a thinned frame's row is made with exactly the
+    (:mod:`jamflow.analysis.options`), so a thinned frame's row is made with exactly the
     settings the analyze job of the same options uses.
     """
     try:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from jamflow.analysis_options import add_analysis_arguments, analysis_options
+from jamflow.analysis.options import add_analysis_arguments, analysis_options
 
 
 def add_arguments(p):
@@ -49,7 +49,7 @@ def run_state(path: Path) -> tuple[str, str]:
 
 
 def run(args) -> int:
-    from jamflow.runanalysis import analyze_run
+    from jamflow.analysis.run import analyze_run
 
     labels = parse_labels(args.label)
     status, state = run_state(args.run)

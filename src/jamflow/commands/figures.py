@@ -186,8 +186,8 @@ def _load_frame(args):
         network, labels = F.load_network_npz(args.network)
         mu = args.mu if args.mu is not None else network.meta.get("mu")
         return network, labels, mu
+    from jamflow.analysis.run import run_identity
     from jamflow.io.runfile import open_run
-    from jamflow.runanalysis import run_identity
 
     with open_run(args.run) as run:
         try:
@@ -227,8 +227,8 @@ def _load_pooled_frames(args):
 
     Returns ``(networks, mu, description of the pooled frames for the caption)``.
     """
+    from jamflow.analysis.run import run_identity
     from jamflow.io.runfile import open_run
-    from jamflow.runanalysis import run_identity
 
     unbalanced, flagged = _unbalanced_keys(args.tables)
     networks, mus, strains, idents, n_left_out = [], set(), [], [], 0
@@ -304,7 +304,7 @@ def _labels_for_packing(args, network, labels, mu):
         return labels
     if mu is None:
         raise ValueError(f"{args.network}: no labels and no mu stored; give --mu to analyse it")
-    from jamflow.analysis import AnalysisParams, analyze_frame
+    from jamflow.analysis.frame import AnalysisParams, analyze_frame
 
     params = AnalysisParams(
         mu=mu,

@@ -18,6 +18,7 @@ import pandas as pd
 from matplotlib.lines import Line2D
 
 from jamflow.aggregate import balanced_frames, with_modes
+from jamflow.analysis.mobilization import default_epsilon
 from jamflow.figures._common import (
     FRAME_ID_COLUMNS,
     UNIT_FORCE,
@@ -37,7 +38,6 @@ from jamflow.figures._common import (
     select,
 )
 from jamflow.io.network import FINITE_FORCE
-from jamflow.mobilization import default_epsilon
 
 #: Columns that split an aggregated selection into separately drawn curves.
 GROUP_COLS: tuple[str, ...] = ("set", "N", "epsilon", "protocol", "rate")
@@ -93,7 +93,7 @@ def si_epsilon(sub: pd.DataFrame, epsilon: float | None) -> pd.DataFrame:
     """Keep the SI's epsilon where a campaign analysed the same runs at several.
 
     The campaign analyses some runs at several epsilon (for Fig. 5); the other figures show
-    the SI's choice (:func:`jamflow.mobilization.default_epsilon`: 1e-8 for mu = 0.1, 1e-12
+    the SI's choice (:func:`jamflow.analysis.mobilization.default_epsilon`: 1e-8 for mu = 0.1, 1e-12
     for mu = 1). Per (set, mu): if several epsilon are present and the SI's is among them, only
     its rows are kept; otherwise all are kept (and the legend tells them apart). An explicit
     ``epsilon`` was already selected by the caller and is left alone.

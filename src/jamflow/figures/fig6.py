@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from jamflow.aggregate import ISOSTATIC_HALF_WIDTH, maxwell_window, truthy, with_modes
+from jamflow.analysis.pseudofrictional import DEFAULT_PSEUDO_RULE
 from jamflow.campaign import DEFAULT_CONTACT_GAP
 from jamflow.figures._common import (
     caption,
@@ -39,7 +40,6 @@ from jamflow.figures.campaign import (
     si_epsilon,
 )
 from jamflow.io.network import FINITE_FORCE
-from jamflow.pseudofrictional import DEFAULT_PSEUDO_RULE
 
 _FIG6_Q = (
     ("redundant_fraction", "o", "-"),

@@ -1,7 +1,7 @@
 """Figures of one frame: Fig. 1b (normal force against contact angle) and the packing picture.
 
 Both take a :class:`jamflow.io.network.ContactNetwork`; the packing picture also needs the
-frame's analysis result, any object with the attributes of ``jamflow.analysis.FrameResult``:
+frame's analysis result, any object with the attributes of ``jamflow.analysis.frame.FrameResult``:
 ``rattler`` (N,) bool, ``vertex_cluster`` (N,) int (-1 = in no rigid cluster, or a rattler),
 ``largest_cluster`` (int label or -1) and optionally ``mobilized`` (C,) bool.
 """

@@ -48,7 +48,7 @@ def add_analysis_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def analysis_options(args: argparse.Namespace) -> dict:
-    """The parsed analysis options as keywords of :func:`jamflow.runanalysis.analyze_run`."""
+    """The parsed analysis options as keywords of :func:`jamflow.analysis.run.analyze_run`."""
     pseudo_mu = None
     if args.pseudo_frictional:
         pseudo_mu = "inf" if args.pseudo_mu is None else args.pseudo_mu
@@ -65,7 +65,7 @@ class _RaisingParser(argparse.ArgumentParser):
 
 
 def parse_analysis_options(options: str, prog: str = "analysis options") -> dict:
-    """Keywords of :func:`jamflow.runanalysis.analyze_run` from an option string, e.g.
+    """Keywords of :func:`jamflow.analysis.run.analyze_run` from an option string, e.g.
     ``"--epsilon 1e-08 --contacts geometric --k 3 --l 2"``; a bad option is a ValueError
     naming it."""
     parser = _RaisingParser(prog=prog, add_help=False)

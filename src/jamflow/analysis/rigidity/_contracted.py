@@ -36,9 +36,9 @@ free pebbles, region size, search scratch, and the out-edges (at most k; each ho
 tail's pebbles) with their head vertices. A search step then touches one cache line per vertex
 and never the (E,) edge arrays. Cache misses are still what sets the cost at large N when edges
 arrive in random order, so ``pebble_game`` feeds this game its edges in a spatial order
-(:mod:`jamflow.rigidity._locality`). Out-edge lists are kept for roots only; a root's weight
-is ``l`` if it is a region (size >= 2) and ``k`` otherwise, and ``peb + nout == weight`` holds
-for every root.
+(:mod:`jamflow.analysis.rigidity._locality`). Out-edge lists are kept for roots only; a root's
+weight is ``l`` if it is a region (size >= 2) and ``k`` otherwise, and ``peb + nout == weight``
+holds for every root.
 """
 
 from __future__ import annotations

@@ -3,14 +3,15 @@
 For one frame (SI sections II-VI):
 
 1. choose the contacts that count (all geometric ones, or only force-bearing ones);
-2. remove rattlers recursively (:mod:`jamflow.rattlers`);
-3. find mobilized contacts among the rest (:mod:`jamflow.mobilization`);
+2. remove rattlers recursively (:mod:`jamflow.analysis.rattlers`);
+3. find mobilized contacts among the rest (:mod:`jamflow.analysis.mobilization`);
 4. count Z, Z_NR, n_m and Z_mu = Z_NR - n_m;
 5. build the graph of non-rattlers -- a sticking contact is a double edge, a mobilized one a
    single edge; frictionless (mu = 0) contacts are single edges -- and play the (k, l) pebble
-   game, (3, 2) frictional or (2, 2) frictionless by default (:mod:`jamflow.rigidity`);
+   game, (3, 2) frictional or (2, 2) frictionless by default (:mod:`jamflow.analysis.rigidity`);
 6. rigid clusters, redundant and stressed bonds, floppy modes;
-7. percolation of the largest cluster by winding numbers and P_inf (:mod:`jamflow.percolation`);
+7. percolation of the largest cluster by winding numbers and P_inf
+   (:mod:`jamflow.analysis.percolation`);
 8. stress tensor and force statistics.
 
 In a quasi-static frame (``meta["protocol"] == "quasistatic"`` in :class:`FrameAnalysis`)
@@ -20,8 +21,8 @@ cluster's own columns keep what the game found). The SI (section V, Fig. 5a) cal
 without finite forces "an artifact of inadequate numerical relaxation": overlaps that the
 relaxation left at forces of the balance tolerance, not a network that carries load.
 
-All of it runs in one locality order of the frame (``jamflow._frame``): particles along a
-path through space, contacts sorted by their lower end, the geometry computed once; the
+All of it runs in one locality order of the frame (``jamflow.analysis._frame_passes``): particles
+along a path through space, contacts sorted by their lower end, the geometry computed once; the
 results are mapped back to the network's numbering and equal those of the stages run one by
 one in that numbering (``tests/test_frame_fast.py``).
 
@@ -38,15 +39,15 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from jamflow import _frame
 from jamflow._arrays import read_only
+from jamflow.analysis import _frame_passes
+from jamflow.analysis.mobilization import default_epsilon
+from jamflow.analysis.percolation import _windings_local
+from jamflow.analysis.rattlers import _remove_rattlers, check_rattler_rule, min_contact_angle
+from jamflow.analysis.rigidity import PebbleGameResult, check_kl, pebble_game, pebble_game_local
+from jamflow.analysis.rigidity._locality import spatial_order
+from jamflow.analysis.stress import kinetic_stress, pressure
 from jamflow.io.network import FINITE_FORCE, ContactNetwork
-from jamflow.mobilization import default_epsilon
-from jamflow.percolation import _windings_local
-from jamflow.rattlers import _remove_rattlers, check_rattler_rule, min_contact_angle
-from jamflow.rigidity import PebbleGameResult, check_kl, pebble_game, pebble_game_local
-from jamflow.rigidity._locality import spatial_order
-from jamflow.stress import kinetic_stress, pressure
 
 #: pressure below which a quasi-static frame carries no finite forces (SI Fig. 5a: "finite
 #: forces being defined as P > 1e-7"): it is unjammed and has no percolating rigid cluster
@@ -79,13 +80,13 @@ class AnalysisParams:
     k, l : int or None
         Pebble game; ``None`` picks (3, 2) with friction and (2, 2) without.
     rattler_rule : {"angle", "one_contact"}
-        Rattler removal with friction (:mod:`jamflow.rattlers`): the SI uses ``angle`` for
+        Rattler removal with friction (:mod:`jamflow.analysis.rattlers`): the SI uses ``angle`` for
         quasi-static (force-balanced) frames and ``one_contact`` for finite-rate ones; see
-        :func:`jamflow.rattlers.default_rattler_rule`.
+        :func:`jamflow.analysis.rattlers.default_rattler_rule`.
     shear_rate : float
         Lees-Edwards shear rate of the frames (0 at rest): the kinetic stress is taken relative
-        to its streaming profile (:func:`jamflow.stress.stress_tensor`). A property of the run,
-        not a choice of the analysis.
+        to its streaming profile (:func:`jamflow.analysis.stress.stress_tensor`). A property of the
+        run, not a choice of the analysis.
     """
 
     mu: float
@@ -162,9 +163,9 @@ class FrameResult:
         The largest cluster spans the box in both directions.
     game : PebbleGameResult
         The pebble game on the non-rattler graph, as it was played: in the frame's locality
-        order (``jamflow._frame``), its vertices 0..N_NR-1 are the non-rattlers numbered
-        along a path through space and its edges the kept contacts sorted by their lower end
-        (a sticking contact twice). Its counts are the row's; ``vertex_cluster`` above is its
+        order (``jamflow.analysis._frame_passes``), its vertices 0..N_NR-1 are the non-rattlers
+        numbered along a path through space and its edges the kept contacts sorted by their lower
+        end (a sticking contact twice). Its counts are the row's; ``vertex_cluster`` above is its
         labelling in the network's numbering.
     """
 
@@ -202,8 +203,8 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams,
                   timings: dict | None = None) -> FrameResult:
     """Run the rigidity analysis of one frame. See the module docstring for the steps.
 
-    Every stage runs in one locality order of the frame (``jamflow._frame``: particles
-    along a path through space, contacts by their lower end); the per-particle and
+    Every stage runs in one locality order of the frame (``jamflow.analysis._frame_passes``:
+    particles along a path through space, contacts by their lower end); the per-particle and
     per-contact results are mapped back to the network's numbering. ``timings``, a dict,
     receives the CPU seconds of each stage (``benchmarks/bench_frame.py``).
     """
@@ -219,7 +220,7 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams,
         max_gap = float(network.meta["contact_gap"])
 
     # -- one locality order for the whole frame
-    pts, bad = _frame.wrapped_cell_points(network.positions, box.Lx, box.Ly, box.xy)
+    pts, bad = _frame_passes.wrapped_cell_points(network.positions, box.Lx, box.Ly, box.xy)
     if bad >= 0:
         raise ValueError(f"positions[{bad}] = {network.positions[bad].tolist()} is not finite")
     rank = spatial_order(pts, n)
@@ -233,11 +234,11 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams,
         sliding_ratio, weak = math.inf, -1.0
     radii_l = np.empty(n)
     radii_l[rank] = network.radii
-    perm, li, lj, flags, sx, sy, net, fmag, sbb = _frame.local_contacts(
+    perm, li, lj, flags, sx, sy, net, fmag, sbb = _frame_passes.local_contacts(
         rank, radii_l, network.i, network.j, network.fn, network.ft, network.branch,
         network.shift, rule, max_gap, params.finite_force, sliding_ratio, weak,
-        _frame._RADIX_BITS)
-    counted_l = (flags & _frame.COUNTED).astype(bool)
+        _frame_passes._RADIX_BITS)
+    counted_l = (flags & _frame_passes.COUNTED).astype(bool)
     t = _lap(timings, "geometry", t)
 
     # -- rattlers, in local order
@@ -253,7 +254,7 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams,
 
     # -- mobilization (mobilization.mobilized_contacts: the sliding flag of a kept contact)
     if params.frictional:
-        mob_l = (flags & _frame.SLIDING).astype(bool)
+        mob_l = (flags & _frame_passes.SLIDING).astype(bool)
         mob_l &= kept_l
     else:
         mob_l = np.zeros(m, dtype=bool)
@@ -262,7 +263,7 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams,
     t = _lap(timings, "mobilization", t)
 
     # -- the graph of non-rattlers and the game, vertices in local order (the game's own)
-    nr_index, tu, tv, gi, gj, gsx, gsy = _frame.build_graph(
+    nr_index, tu, tv, gi, gj, gsx, gsy = _frame_passes.build_graph(
         rattler_l, kept_l, mob_l, li, lj, sx, sy, params.frictional)
     n_kept = int(gi.size)
     del li, lj, sx, sy
@@ -283,7 +284,7 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams,
 
     # -- clusters, numbered as the game in caller order numbers them (smallest particle first)
     labels_nr = np.asarray(game.vertex_cluster)
-    vertex_cluster, to_caller = _frame.caller_cluster_labels(
+    vertex_cluster, to_caller = _frame_passes.caller_cluster_labels(
         rank, nr_index, labels_nr, game.n_clusters)
     sizes = np.bincount(labels_nr[labels_nr >= 0], minlength=game.n_clusters)
     sizes_caller = np.zeros_like(sizes)
@@ -308,14 +309,14 @@ def analyze_frame(network: ContactNetwork, params: AnalysisParams,
     sigma = -sbb / area
     if network.masses is not None and network.velocities is not None:
         sigma = sigma + kinetic_stress(network, params.shear_rate)
-    mean_total = _frame.net_force_mean(net, rattler_l)
+    mean_total = _frame_passes.net_force_mean(net, rattler_l)
     del net
     t = _lap(timings, "stress_forces", t)
 
     # -- back to the caller's numbering
     rattler = rattler_l[rank]
-    counted, kept, mobilized = _frame.contacts_to_caller(perm, counted_l, kept_l, mob_l)
-    n_kf, sum_kf, n_finite = _frame.kept_force_stats(kept, fmag, params.finite_force)
+    counted, kept, mobilized = _frame_passes.contacts_to_caller(perm, counted_l, kept_l, mob_l)
+    n_kf, sum_kf, n_finite = _frame_passes.kept_force_stats(kept, fmag, params.finite_force)
     t = _lap(timings, "map_back", t)
 
     n_bonds = game.n_edges

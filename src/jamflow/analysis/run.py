@@ -1,7 +1,7 @@
 """Analyse every frame of a per-run HDF5 file into the per-frame table.
 
 This is the glue between :mod:`jamflow.io.runfile` (what LAMMPS produced) and
-:mod:`jamflow.analysis` (what one frame means): it reads the run's parameter set for mu, adds
+:mod:`jamflow.analysis.frame` (what one frame means): it reads the run's parameter set for mu, adds
 the run's identity (set, protocol, rate, seed, N) and each frame's strain and convergence flags
 to the rows, and returns a pandas DataFrame.
 """
@@ -14,18 +14,18 @@ from pathlib import Path
 
 import pandas as pd
 
-from jamflow.analysis import AnalysisParams, FrameAnalysis
-from jamflow.io.forcebalance import balance_meta
-from jamflow.io.runfile import open_run
-from jamflow.params import QS_TOL_REL
-from jamflow.pseudofrictional import (
+from jamflow.analysis.frame import AnalysisParams, FrameAnalysis
+from jamflow.analysis.pseudofrictional import (
     DEFAULT_PSEUDO_RULE,
     PSEUDO_EPSILON,
     PSEUDO_MODE,
     STANDARD_MODE,
     PseudoFrictionalAnalysis,
 )
-from jamflow.rattlers import default_rattler_rule
+from jamflow.analysis.rattlers import default_rattler_rule
+from jamflow.io.forcebalance import balance_meta
+from jamflow.io.runfile import open_run
+from jamflow.params import QS_TOL_REL
 
 
 def run_identity(attrs: dict) -> dict:
@@ -53,9 +53,9 @@ def run_analysis(attrs: dict, path: str | Path = "run", mu: float | None = None,
     """The analysis of a run's frames, the identity columns of its rows, and its row key.
 
     ``mu`` defaults to the run's parameter set, ``rattler_rule`` to the SI's rule for the
-    run's protocol (:func:`jamflow.rattlers.default_rattler_rule`); the run's shear rate sets
-    the streaming profile of the kinetic stress. ``settings`` are the other fields of
-    :class:`~jamflow.analysis.AnalysisParams` (``epsilon``, ``contacts``, ``k``, ...);
+    run's protocol (:func:`jamflow.analysis.rattlers.default_rattler_rule`); the run's shear rate
+    sets the streaming profile of the kinetic stress. ``settings`` are the other fields of
+    :class:`~jamflow.analysis.frame.AnalysisParams` (``epsilon``, ``contacts``, ``k``, ...);
     ``pseudo_mu`` selects the pseudo-frictional analysis, with its contacts by gap
     ``contact_gap`` and its force solution ``pseudo_rule`` (both only there). The key names
     every setting: it is
@@ -162,11 +162,12 @@ def analyze_run(
     pseudo_rule: str | None = None,
 ) -> pd.DataFrame:
     """Per-frame table of a run. ``mu`` defaults to the run's parameter set, ``rattler_rule``
-    to the SI's rule for the run's protocol (:func:`jamflow.rattlers.default_rattler_rule`).
-    The run's shear rate sets the streaming profile of the kinetic stress.
+    to the SI's rule for the run's protocol
+    (:func:`jamflow.analysis.rattlers.default_rattler_rule`). The run's shear rate sets the
+    streaming profile of the kinetic stress.
 
     ``pseudo_mu`` (inf or > 0) runs the pseudo-frictional analysis of a frictionless run
-    instead (:mod:`jamflow.pseudofrictional`, SI Fig. 6c-d), with contacts by gap
+    instead (:mod:`jamflow.analysis.pseudofrictional`, SI Fig. 6c-d), with contacts by gap
     ``contact_gap`` (delta in units of the small diameter; None: the stored contacts) and the
     force solution ``pseudo_rule`` (default ``least_friction``). Every row says which analysis
     made it: ``analysis_mode`` ("standard" or "pseudo_frictional") and ``pseudo_mu`` (NaN for

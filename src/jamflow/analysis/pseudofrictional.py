@@ -62,10 +62,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from jamflow.analysis import ROW_COLUMNS, AnalysisParams, FrameAnalysis, FrameResult, analyze_frame
+from jamflow.analysis.frame import (
+    ROW_COLUMNS,
+    AnalysisParams,
+    FrameAnalysis,
+    FrameResult,
+    analyze_frame,
+)
+from jamflow.analysis.rattlers import find_rattlers
+from jamflow.analysis.stress import pressure, stress_tensor
 from jamflow.io.network import FINITE_FORCE, ContactNetwork
-from jamflow.rattlers import find_rattlers
-from jamflow.stress import pressure, stress_tensor
 
 PSEUDO_MODE = "pseudo_frictional"
 STANDARD_MODE = "standard"
@@ -439,7 +445,7 @@ class PseudoFrictionalResult:
 
 
 def _stress_columns(network: ContactNetwork) -> dict:
-    """The stress columns of a row (as :func:`jamflow.analysis.analyze_frame` writes them)."""
+    """The stress columns of a row (as :func:`jamflow.analysis.frame.analyze_frame` writes them)."""
     sigma = stress_tensor(network)
     return dict(sxx=float(sigma[0, 0]), sxy=float(sigma[0, 1]), syx=float(sigma[1, 0]),
                 syy=float(sigma[1, 1]), pressure=pressure(sigma), shear_stress=-float(sigma[0, 1]))
@@ -466,7 +472,7 @@ def analyze_pseudo_frictional(
     ``params.contacts`` counts. ``rule`` is the force solution that decides mobilization
     (:data:`PSEUDO_RULES`). ``params`` supplies that contact criterion and an explicit (k, l);
     the rest is set by the procedure (module docstring): (3, 2) unless (k, l) is given, no
-    ``weak_as_sliding``. Returns the same row as :func:`jamflow.analysis.analyze_frame` plus
+    ``weak_as_sliding``. Returns the same row as :func:`jamflow.analysis.frame.analyze_frame` plus
     the pseudo-frictional columns; the stress and force columns (:data:`PHYSICAL_COLUMNS`) are
     those of the frame's own forces. A frame with P >= :data:`FORCE_FREE_PRESSURE` is not
     analysed: its row has the stress columns and NaN elsewhere.
@@ -519,7 +525,7 @@ def analyze_pseudo_frictional(
 
 
 class PseudoFrictionalAnalysis(FrameAnalysis):
-    """:class:`jamflow.analysis.FrameAnalysis` whose rows are pseudo-frictional ones."""
+    """:class:`jamflow.analysis.frame.FrameAnalysis` whose rows are pseudo-frictional ones."""
 
     def __init__(self, params: AnalysisParams, pseudo_mu: float, progress: bool = False,
                  total: int | None = None, contact_gap: float | None = None,

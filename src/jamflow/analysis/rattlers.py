@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from jamflow._graph import incidence
+from jamflow.analysis._graph import incidence
 from jamflow.io.network import ContactNetwork
 
 RATTLER_RULES = ("angle", "one_contact")

@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from jamflow._graph import incidence
+from jamflow.analysis._graph import incidence
 
 
 @njit(cache=True)

@@ -8,13 +8,13 @@ sticking contact is a double edge, a sliding one a single edge); ``(3, 3)`` is H
 (2016); ``(2, 3)`` is the bar-joint framework in the open plane.
 
 For ``1 <= l <= k`` the game runs on the graph whose stressed regions are contracted to single
-vertices (``jamflow.rigidity._contracted``: near-linear work), with its edges played in a
-spatial order (``jamflow.rigidity._locality``: near-linear time); ``independent`` in the
+vertices (``jamflow.analysis.rigidity._contracted``: near-linear work), with its edges played in a
+spatial order (``jamflow.analysis.rigidity._locality``: near-linear time); ``independent`` in the
 caller's order is then recomputed on demand. The other ``(k, l)`` use the plain game
-(``jamflow.rigidity._pebble_core``). Both give identical results.
+(``jamflow.analysis.rigidity._pebble_core``). Both give identical results.
 
 >>> import numpy as np
->>> from jamflow.rigidity import pebble_game
+>>> from jamflow.analysis.rigidity import pebble_game
 >>> triangle = np.array([[0, 1], [1, 2], [2, 0]])
 >>> res = pebble_game(3, triangle, k=2, l=3)        # a rigid triangle in the plane
 >>> res.n_floppy_modes, res.independent.tolist()
@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from jamflow._arrays import read_only
-from jamflow.rigidity import _contracted, _locality, _pebble_core
+from jamflow.analysis.rigidity import _contracted, _locality, _pebble_core
 
 __all__ = ["PebbleGameResult", "pebble_game", "pebble_game_local", "check_kl"]
 
@@ -111,7 +111,7 @@ class PebbleGameResult:
 
     def _replay_independent(self) -> np.ndarray:
         """The greedy basis in the caller's order: the stressed edges replayed region by
-        region (see ``jamflow.rigidity._locality``); every other edge is a coloop."""
+        region (see ``jamflow.analysis.rigidity._locality``); every other edge is a coloop."""
         ids, cu, cv, n_s = _locality.caller_order_replay(
             self.n_vertices, self._end_u, self._end_v, self.stressed, self._region
         )

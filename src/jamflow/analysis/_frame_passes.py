@@ -6,8 +6,8 @@ At N = 10^6 a frame's arrays (about 200 MB) are far larger than the caches. A pa
 particles or contacts in id order, when ids are random in space (LAMMPS atom ids after a few
 sorts, a shuffled copy), misses the cache on nearly every access of a neighbour. So the frame
 is renumbered once, along the boustrophedon path of the pebble game's locality order
-(:func:`jamflow.rigidity._locality.spatial_order`, on the positions wrapped into the cell), and
-its contacts are sorted (stably) by their lower end in that numbering. Every stage -- the
+(:func:`jamflow.analysis.rigidity._locality.spatial_order`, on the positions wrapped into the cell),
+and its contacts are sorted (stably) by their lower end in that numbering. Every stage -- the
 geometry, rattlers, mobilization, the graph, the game, clusters, percolation, stress and force
 sums -- then runs in that order, where a particle's neighbours are close in memory, and the
 per-particle and per-contact results are mapped back to the caller's numbering at the end.
