@@ -4,7 +4,7 @@
 #   snakemake --cores 2 --configfile config/test.yaml    # the tiny one CI runs
 #   snakemake --profile profiles/slurm --configfile config/paper.yaml   # the SI at full size
 #
-# The data path: config.yaml -> workflow/rules/common.smk (validates, builds jamflow.campaign)
+# The data path: config.yaml -> workflow/rules/common.smk (validates, builds jamflow.campaign.config.Campaign)
 # -> prepare.smk (parameters.json, packings) -> simulate.smk (run.h5 per run) -> analyze.smk
 # (frames.csv per run and analysis variant) -> aggregate.smk (binned.csv) -> figures.smk.
 

@@ -12,7 +12,7 @@ written by the same code path that still appends to v1 files. A thinned frame re
     python benchmarks/bench_storage.py --quick --lammps-dumps 16384   # + real dumps (LAMMPS)
 
 ``overhead`` is the measured bytes less the frame's arrays (for a thinned frame: all of it);
-:mod:`jamflow.costs` takes its per-frame constants from these columns.
+:mod:`jamflow.campaign.costs` takes its per-frame constants from these columns.
 
 Times are wall-clock per frame (best of the frames written): write = ``RunWriter.append``
 with its two flushes, read = ``RunReader.frame``, +network = that and ``Frame.network``.
@@ -30,8 +30,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from jamflow import costs
 from jamflow.analysis import ROW_COLUMNS
+from jamflow.campaign import costs
 from jamflow.io.network import Box
 from jamflow.io.runfile import FORMAT, FrameData, RunWriter, open_run
 from jamflow.simulate.resume import MARKER_FIELDS
@@ -174,7 +174,7 @@ def main() -> None:
                       f"{1e3 * r['network']:>11.2f}")
         if args.lammps_dumps:
             bench_dumps(args.lammps_dumps, Path(tmp))
-    print("model constants (jamflow.costs): " + json.dumps(
+    print("model constants (jamflow.campaign.costs): " + json.dumps(
         {name: getattr(costs, name) for name in (
             "FRAME_OVERHEAD_BYTES", "FORCES_DATASET_BYTES", "FRAME_OVERHEAD_BYTES_V1",
             "THINNED_FRAME_BYTES", "ROW_BYTES")}))

@@ -27,7 +27,7 @@ def job_paths(configfile: str | None) -> set[str] | None:
         return None
     import yaml
 
-    from jamflow.campaign import Campaign
+    from jamflow.campaign.config import Campaign
 
     camp = Campaign.from_config(yaml.safe_load(Path(configfile).read_text()))
     paths = set()

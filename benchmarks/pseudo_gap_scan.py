@@ -5,13 +5,14 @@
 
 Analyses every frame of each run (``jamflow.analysis.run.analyze_run``, the code the campaign's
 analyze jobs run) with contacts by gap delta for each ``--gaps`` value and each pseudo-frictional
-friction, and prints, per set, friction and gap (``jamflow.aggregate.pseudo_frictional_summary``):
-the frames analysed (force-free) and left out (finite forces), the mean Z, Z_NR, n_m and Z_mu,
-the frames a balanced force network exists for, the frames near isostaticity
-(2.8 < Z_mu < 3.2) and how many of them have redundant bonds and floppy modes at once, and the
-seeds whose Z_mu goes from below 2.9 to above 3.1 with strain. The campaign does the same for
-the gaps of ``analysis: {contact_gap, contact_gap_scan}``; this script keeps the scan out of
-the default campaign's budget. It takes about 6 s per run, gap and friction at N = 256.
+friction, and prints, per set, friction and gap
+(``jamflow.campaign.aggregate.pseudo_frictional_summary``): the frames analysed (force-free) and
+left out (finite forces), the mean Z, Z_NR, n_m and Z_mu, the frames a balanced force network exists
+for, the frames near isostaticity (2.8 < Z_mu < 3.2) and how many of them have redundant bonds and
+floppy modes at once, and the seeds whose Z_mu goes from below 2.9 to above 3.1 with strain. The
+campaign does the same for the gaps of ``analysis: {contact_gap, contact_gap_scan}``; this script
+keeps the scan out of the default campaign's budget. It takes about 6 s per run, gap and friction at
+N = 256.
 """
 
 from __future__ import annotations
@@ -23,8 +24,8 @@ import time
 
 import pandas as pd
 
-from jamflow.aggregate import pseudo_frictional_summary
 from jamflow.analysis.run import analyze_run
+from jamflow.campaign.aggregate import pseudo_frictional_summary
 
 
 def main(argv=None) -> int:

@@ -17,10 +17,10 @@ modes.
 Then SI Fig. 6's claim (section VII), per panel of the figure and with the figure's selection
 (``jamflow.figures.fig6.fig6_selection``): of the frames near isostaticity (2.8 < Z_mu < 3.2;
 3.8 < Z_NR < 4.2 for the frictionless panel a), the fraction that have redundant bonds and
-floppy modes at once (``jamflow.aggregate.maxwell_window``): about 0 for (a) and (b) and not 0
-for (c) and (d), says the SI. Last, the pseudo-frictional analyses per set, friction and contact
-gap: frames analysed (force-free) and left out (finite forces), the means of Z, Z_NR, n_m and
-Z_mu, the frames a balanced network exists for, the same window, and how many seeds have a
+floppy modes at once (``jamflow.campaign.aggregate.maxwell_window``): about 0 for (a) and (b) and
+not 0 for (c) and (d), says the SI. Last, the pseudo-frictional analyses per set, friction and
+contact gap: frames analysed (force-free) and left out (finite forces), the means of Z, Z_NR, n_m
+and Z_mu, the frames a balanced network exists for, the same window, and how many seeds have a
 frame with Z_mu < 2.9 followed later in strain by one with Z_mu > 3.1. And the mobilization at
 each epsilon analysed: over the force-bearing frames of each set, the mean n_m (and its
 range), the mean Z_mu and the range of Z_NR; over every frame, the gap in Z_mu around 3
@@ -35,7 +35,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-from jamflow.aggregate import pseudo_frictional_summary
+from jamflow.campaign.aggregate import pseudo_frictional_summary
 
 P_FINITE = 1e-7
 
@@ -134,8 +134,8 @@ def mobilization(frames: pd.DataFrame) -> pd.DataFrame:
 
 def fig6_windows(frames: pd.DataFrame) -> pd.DataFrame:
     """Per Fig. 6 panel and curve (set, contact gap): the isostatic window of
-    :func:`jamflow.aggregate.maxwell_window` over the rows the figure draws."""
-    from jamflow.aggregate import maxwell_window
+    :func:`jamflow.campaign.aggregate.maxwell_window` over the rows the figure draws."""
+    from jamflow.campaign.aggregate import maxwell_window
     from jamflow.figures.fig6 import fig6_selection
 
     out = []

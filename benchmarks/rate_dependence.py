@@ -3,8 +3,8 @@
 Reads a per-frame table of a campaign (``results/aggregate/frames.csv``, or a committed
 ``docs/showcase/frames.csv.gz``) and prints, per (set, rate), the curve that Figs. 2 and 3b
 draw, P_inf binned by Z_mu and averaged over every frame in a bin, and three numbers read off
-it (:mod:`jamflow.transition`): Z_mu where P_inf first reaches 0.2, 0.5 and 0.8, and the width
-Z_mu(0.8) - Z_mu(0.2) of the rise, each with its jackknife error over seeds. Also printed: the
+it (:mod:`jamflow.campaign.transition`): Z_mu where P_inf first reaches 0.2, 0.5 and 0.8, and the
+width Z_mu(0.8) - Z_mu(0.2) of the rise, each with its jackknife error over seeds. Also printed: the
 share of frames below Z_mu = 3 that have a spanning rigid cluster, and the mean n_m of the
 sheared frames; then, per seed, the Z_mu of the first frame whose largest rigid cluster spans
 (where rigidity first appears in that run, and whether that is below Z_mu = 3); then, with
@@ -28,7 +28,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-from jamflow.transition import LEVELS, compare, first_rise, jackknife, mean_and_sem
+from jamflow.campaign.transition import LEVELS, compare, first_rise, jackknife, mean_and_sem
 
 SIGMAS = 3.0  # the significance a claim needs here
 

@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from jamflow.aggregate import LONG_COLUMNS, aggregate, bin_frames, left_out_table
+from jamflow.campaign.aggregate import LONG_COLUMNS, aggregate, bin_frames, left_out_table
 from jamflow.cli import main
 
 
@@ -217,7 +217,7 @@ def test_aggregate_command_reports_left_out_frames(tmp_path, capsys):
 
 
 def test_maxwell_window_counts_frames_with_redundant_bonds_and_floppy_modes_at_once():
-    from jamflow.aggregate import maxwell_window
+    from jamflow.campaign.aggregate import maxwell_window
 
     base = dict(set="F0_80", protocol="quasistatic", rate=0.0, mu=0.0, N=64, epsilon=1e-12,
                 force_balanced=True)
@@ -246,7 +246,7 @@ def test_maxwell_window_counts_frames_with_redundant_bonds_and_floppy_modes_at_o
 
 
 def test_pseudo_frictional_summary_by_hand():
-    from jamflow.aggregate import crosses_isostatic, pseudo_frictional_summary, truthy
+    from jamflow.campaign.aggregate import crosses_isostatic, pseudo_frictional_summary, truthy
 
     assert truthy(["True", "false", 1, 0.0, "nan", None, True]).tolist() == [
         True, False, True, False, False, False, True]

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from jamflow.campaign import Campaign, ConfigError
+from jamflow.campaign.config import Campaign, ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -41,7 +41,7 @@ def test_bad_rattler_rule_names_the_key():
 
 
 def test_resource_needs_follow_the_rules_and_limits_refuse_naming_the_entry():
-    from jamflow.resources import check_resources, resource_needs, simulate_mem_mb
+    from jamflow.campaign.resources import check_resources, resource_needs, simulate_mem_mb
 
     c = campaign()
     needs = {(r["entry"], r["rule"]): r for r in resource_needs(c)}

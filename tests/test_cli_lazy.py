@@ -28,7 +28,7 @@ def imported_after(argv: list[str]) -> set[str]:
 def test_top_level_help_imports_no_command_module():
     mods = imported_after(["--help"])
     assert not {m for m in mods if m.startswith("jamflow.commands")}
-    assert not {"numba", "pandas", "h5py", "jamflow.costs", "jamflow.campaign"} & mods
+    assert not {"numba", "pandas", "h5py", "jamflow.campaign"} & mods
 
 
 def test_a_command_imports_its_own_module_only():

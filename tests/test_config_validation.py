@@ -19,15 +19,15 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from jamflow.campaign import Campaign, ConfigError, format_rate
-from jamflow.commands.plan import load_campaign
-from jamflow.configschema import (
+from jamflow.campaign.config import Campaign, ConfigError, format_rate
+from jamflow.campaign.schema import (
     ConfigSchemaError,
     effective_schema,
     load_yaml,
     parameter_field_specs,
     validate_config,
 )
+from jamflow.commands.plan import load_campaign
 from jamflow.params import BUILTIN_SETS, PHI_HEXAGONAL, get_parameter_set
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -946,7 +946,7 @@ def assert_no_line_across_missing_bins(x, width):
 
 @pytest.fixture(scope="module")
 def campaign():
-    from jamflow.aggregate import aggregate
+    from jamflow.campaign.aggregate import aggregate
 
     fr = campaign_frames()
     return fr, aggregate(fr, {"Z_mu": 0.1, "Z_NR": 0.1, "strain": 0.05})
@@ -1176,7 +1176,7 @@ def fig6_frames(seed=3):
 
 
 def test_fig6_draws_every_frame_and_counts_the_maxwell_breaks(tmp_path):
-    from jamflow.aggregate import aggregate
+    from jamflow.campaign.aggregate import aggregate
 
     fr = fig6_frames()
     # a frictionless set whose frames all lack non-rattlers (force-free below jamming)

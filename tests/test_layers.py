@@ -21,11 +21,11 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("foundation", ("jamflow", "jamflow._arrays", "jamflow.analysis._graph", "jamflow.params",
                     "jamflow.relaxers")),
     ("data", ("jamflow.io", "jamflow.analysis.stress", "jamflow.analysis.synthetic")),
-    ("analysis", ("jamflow.analysis", "jamflow.thinning", "jamflow.aggregate",
-                  "jamflow.transition")),
+    ("analysis", ("jamflow.analysis", "jamflow.thinning", "jamflow.campaign.aggregate",
+                  "jamflow.campaign.transition")),
     ("simulation", ("jamflow.simulate",)),
-    ("planning", ("jamflow.campaign", "jamflow.configschema", "jamflow.costs",
-                  "jamflow.resources")),
+    ("planning", ("jamflow.campaign", "jamflow.campaign.schema", "jamflow.campaign.costs",
+                  "jamflow.campaign.resources")),
     ("presentation", ("jamflow.figures",)),
     ("interface", ("jamflow.commands", "jamflow.cli")),
 ]
@@ -194,9 +194,9 @@ def test_checker_finds_a_circle_hidden_in_a_function(toy):
 def test_checker_finds_a_circle_in_jamflow_when_one_is_added():
     # the circle that issue 20 removed: the campaign asking the cost model for its run times
     graph = {m: set(t) for m, t in GRAPH.items()}
-    graph["jamflow.campaign"].add("jamflow.costs")
-    assert ["jamflow.campaign", "jamflow.costs"] in [
-        c for c in import_cycles(graph) if "jamflow.costs" in c and len(c) == 2]
+    graph["jamflow.campaign.config"].add("jamflow.campaign.costs")
+    assert ["jamflow.campaign.config", "jamflow.campaign.costs"] in [
+        c for c in import_cycles(graph) if "jamflow.campaign.costs" in c and len(c) == 2]
 
 
 def test_checker_finds_an_upward_import():

@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from jamflow import costs
-from jamflow.campaign import Campaign, ConfigError
+from jamflow.campaign import costs
+from jamflow.campaign.config import Campaign, ConfigError
 from jamflow.cli import main
 
 REPO = Path(__file__).resolve().parents[1]

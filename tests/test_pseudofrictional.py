@@ -24,7 +24,7 @@ from jamflow.analysis.pseudofrictional import (
 )
 from jamflow.analysis.pseudofrictional import solve_pseudo_forces as solve_pseudo_forces_by_rule
 from jamflow.analysis.synthetic import lattice_network
-from jamflow.campaign import Campaign, ConfigError
+from jamflow.campaign.config import Campaign, ConfigError
 from jamflow.io.network import ContactNetwork
 
 OVERLAP = 1e-3
@@ -428,7 +428,7 @@ def test_pseudo_z_of_force_free_frames_does_not_move_with_qs_tol(tmp_path):
     quench stopped at qs_tol = 1e-9 and 1e-8: every frame is force-free, and where the quench
     leaves the disks depends on where it stopped, but the pseudo-frictional analysis of the
     contacts by gap (delta = 1e-4, the campaign's default) does not."""
-    from jamflow.campaign import DEFAULT_CONTACT_GAP
+    from jamflow.campaign.config import DEFAULT_CONTACT_GAP
     from jamflow.io.runfile import open_run
     from jamflow.simulate import run_simulation
 

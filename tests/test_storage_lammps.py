@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from jamflow.analysis.run import analyze_run
-from jamflow.campaign import Campaign
+from jamflow.campaign.config import Campaign
 from jamflow.io.runfile import contact_sums, open_run
 from jamflow.simulate import run_simulation
 from jamflow.thinning import parse_row_analysis

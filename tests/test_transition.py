@@ -1,4 +1,5 @@
-"""jamflow.transition: crossings, jackknife errors and paired comparisons on hand-made curves."""
+"""jamflow.campaign.transition: crossings, jackknife errors and paired comparisons on hand-made
+curves."""
 
 import math
 
@@ -6,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from jamflow.transition import (
+from jamflow.campaign.transition import (
     _jackknife_error,
     compare,
     crossing,

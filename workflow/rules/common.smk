@@ -1,5 +1,5 @@
 # Helpers shared by all rules: config validation and the campaign object that answers every
-# question about runs and paths (the logic lives in src/jamflow/campaign.py, where it is tested).
+# question about runs and paths (the logic lives in src/jamflow/campaign/config.py, where it is tested).
 
 import json
 import os
@@ -7,13 +7,13 @@ import sys
 
 from snakemake.exceptions import WorkflowError
 
-from jamflow import resources as jr
-from jamflow.campaign import Campaign, ConfigError
-from jamflow.configschema import ConfigSchemaError, load_yaml, validate_config
+from jamflow.campaign import resources as jr
+from jamflow.campaign.config import Campaign, ConfigError
+from jamflow.campaign.schema import ConfigSchemaError, load_yaml, validate_config
 
 # jamflow's validation, as `jamflow plan` does it: schema defaults fill only what the user left
 # out (never inside 'sets:' or 'overrides'), every parameter field is checked wherever it
-# appears, and a key given twice in a config file is an error (jamflow.configschema)
+# appears, and a key given twice in a config file is an error (jamflow.campaign.schema)
 try:
     for _configfile in getattr(workflow, "configfiles", None) or []:
         load_yaml(_configfile)
@@ -78,7 +78,7 @@ def frame_interval_args(wildcards):
 
 
 def simulate_runtime(wildcards, attempt):
-    """Minutes for one simulation (jamflow.resources.simulate_runtime)."""
+    """Minutes for one simulation (jamflow.campaign.resources.simulate_runtime)."""
     rate = (CAMPAIGN.rate_value(wildcards.entry, wildcards.rate)
             if wildcards.protocol == "finite_rate" else 0.0)
     return jr.simulate_runtime(entry_of(wildcards), rate, attempt)

@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
   jamflow campaign config. Every key has a description and a default; snakemake validates the
   config against this schema (filling in defaults) before any job runs, and
-  jamflow.campaign.Campaign then checks what a schema cannot (known parameter sets, strain_max
+  jamflow.campaign.config.Campaign then checks what a schema cannot (known parameter sets, strain_max
   above the frame interval, ...).
 type: object
 additionalProperties: false

@@ -1,8 +1,8 @@
 """The analysis settings as command-line options, in one place.
 
 ``jamflow analyze`` takes them, a campaign writes them for each analysis variant
-(:meth:`jamflow.campaign.AnalysisSettings.cli_args`), and a thinned frame's rows are made from
-them (:func:`jamflow.thinning.parse_row_analysis`), so the three read the same words the same
+(:meth:`jamflow.campaign.config.AnalysisSettings.cli_args`), and a thinned frame's rows are made
+from them (:func:`jamflow.thinning.parse_row_analysis`), so the three read the same words the same
 way.
 """
 

@@ -41,7 +41,7 @@ def parse_bins(items):
 def run(args) -> int:
     import pandas as pd
 
-    from jamflow.aggregate import aggregate, left_out_table
+    from jamflow.campaign.aggregate import aggregate, left_out_table
 
     bins = parse_bins(args.bin)
     tables = []
@@ -67,7 +67,7 @@ def run(args) -> int:
 
 def report_left_out(frames, left_out, include_unbalanced: bool) -> None:
     """Log lines: unbalanced quasi-static frames left out (per run), frames in no bin."""
-    from jamflow.aggregate import unbalanced_mask
+    from jamflow.campaign.aggregate import unbalanced_mask
 
     bad = unbalanced_mask(frames)
     if "force_balanced" not in frames.columns:

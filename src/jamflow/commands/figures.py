@@ -210,7 +210,7 @@ def _unbalanced_keys(tables) -> tuple[set[tuple], bool]:
     """(set, protocol, rate, seed, frame) of every frame flagged unbalanced in ``tables``, and
     whether the tables record force balance at all (a ``force_balanced`` column)."""
     from jamflow import figures as F
-    from jamflow.aggregate import unbalanced_mask
+    from jamflow.campaign.aggregate import unbalanced_mask
 
     if not tables:
         return set(), False

@@ -1,9 +1,9 @@
 """``jamflow plan``: runs, frames, CPU hours and disk of a campaign config, before it starts.
 
 The config is checked as the workflow checks it (the JSON schema of
-``workflow/schemas/config.schema.yaml`` when it is found, then :mod:`jamflow.campaign`), so a
+``workflow/schemas/config.schema.yaml`` when it is found, then :mod:`jamflow.campaign.config`), so a
 bad config gets the same error here. The cost model and its measured defaults are in
-:mod:`jamflow.costs`.
+:mod:`jamflow.campaign.costs`.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ SCHEMA = Path("workflow") / "schemas" / "config.schema.yaml"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    from jamflow import costs
+    from jamflow.campaign import costs
 
     p.add_argument("--configfile", type=Path, default=Path("config.yaml"),
                    help="campaign config (default config.yaml)")
@@ -41,9 +41,9 @@ def find_schema(configfile: Path) -> Path | None:
 
 
 def load_campaign(configfile: Path):
-    """The validated :class:`~jamflow.campaign.Campaign` of a config file."""
-    from jamflow.campaign import Campaign
-    from jamflow.configschema import load_yaml, validate_config
+    """The validated :class:`~jamflow.campaign.config.Campaign` of a config file."""
+    from jamflow.campaign.config import Campaign
+    from jamflow.campaign.schema import load_yaml, validate_config
 
     if not configfile.exists():
         raise FileNotFoundError(f"config file {configfile} does not exist")
@@ -58,7 +58,7 @@ def load_campaign(configfile: Path):
 
 
 def run(args: argparse.Namespace) -> int:
-    from jamflow import costs
+    from jamflow.campaign import costs
 
     for name in ("atom_steps_per_second", "relax_steps", "contacts_per_particle"):
         if getattr(args, name) is not None:

@@ -15,7 +15,7 @@ import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from jamflow.aggregate import with_modes
+from jamflow.campaign.aggregate import with_modes
 
 #: Columns of the aggregated (long-format) table written by the campaign's aggregation step.
 AGG_COLUMNS: tuple[str, ...] = (

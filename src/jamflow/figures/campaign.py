@@ -17,8 +17,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.lines import Line2D
 
-from jamflow.aggregate import balanced_frames, with_modes
 from jamflow.analysis.mobilization import default_epsilon
+from jamflow.campaign.aggregate import balanced_frames, with_modes
 from jamflow.figures._common import (
     FRAME_ID_COLUMNS,
     UNIT_FORCE,

@@ -3,7 +3,7 @@
 :func:`fig6` draws the SI's four panels from the aggregated table (bin means, error bars over
 seeds) and, given the per-frame table, every frame's own point under them, with the count of
 frames near isostaticity that have redundant bonds and floppy modes at once
-(:func:`jamflow.aggregate.maxwell_window`): the SI's claim is that this count is about zero
+(:func:`jamflow.campaign.aggregate.maxwell_window`): the SI's claim is that this count is about zero
 for (a) and (b) and not for (c) and (d). :func:`fig6_strain` shows the frictionless runs
 against strain: the pseudo-frictional Z_mu and P_inf of their force-free frames and the real
 pressure P of every frame.
@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from jamflow.aggregate import ISOSTATIC_HALF_WIDTH, maxwell_window, truthy, with_modes
 from jamflow.analysis.pseudofrictional import DEFAULT_PSEUDO_RULE
-from jamflow.campaign import DEFAULT_CONTACT_GAP
+from jamflow.campaign.aggregate import ISOSTATIC_HALF_WIDTH, maxwell_window, truthy, with_modes
+from jamflow.campaign.config import DEFAULT_CONTACT_GAP
 from jamflow.figures._common import (
     caption,
     check_aggregate,

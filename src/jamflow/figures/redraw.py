@@ -16,8 +16,8 @@ A figure folder under ``docs/`` (the default campaign's ``docs/figures``, the sh
           fig3: {mu: 0.1}
 
 :func:`redraw` aggregates the table exactly as the campaign's ``aggregate`` rule does
-(:func:`jamflow.aggregate.aggregate`) and draws every listed figure into the folder, so every
-number a page quotes about a figure can be recomputed from data in the repository. Figures
+(:func:`jamflow.campaign.aggregate.aggregate`) and draws every listed figure into the folder, so
+every number a page quotes about a figure can be recomputed from data in the repository. Figures
 that need the contacts of a frame (Fig. 1b, the packing picture) are drawn from run files by
 the campaign and cannot be listed here.
 """
@@ -31,7 +31,7 @@ from pathlib import Path
 
 import yaml
 
-from jamflow.aggregate import aggregate
+from jamflow.campaign.aggregate import aggregate
 from jamflow.figures._common import read_tables
 from jamflow.figures.campaign import fig2, fig3, fig4, fig5
 from jamflow.figures.fig6 import fig6, fig6_strain

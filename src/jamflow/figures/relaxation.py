@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from jamflow.aggregate import unbalanced_mask, with_modes
+from jamflow.campaign.aggregate import unbalanced_mask, with_modes
 from jamflow.figures._common import (
     RUN_KEY,
     check_frames,

@@ -52,7 +52,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from jamflow.campaign import Campaign, Entry
+from jamflow.campaign.config import Campaign, Entry
 from jamflow.io.runfile import lean_bytes_per_row
 from jamflow.params import TABLE_I_DT, ParameterSet, converged_dt
 from jamflow.simulate.plan import make_plan

@@ -2,17 +2,17 @@
 
 The rules' resource requests (``workflow/rules/*.smk`` call these through ``common.smk``) come
 from the campaign's entries and, for the simulations' run time, from the cost model of
-:mod:`jamflow.costs`; :func:`check_resources` is the check the dry run makes with them before
-any job starts, so a campaign that no declared limit could hold fails naming its entry.
+:mod:`jamflow.campaign.costs`; :func:`check_resources` is the check the dry run makes with them
+before any job starts, so a campaign that no declared limit could hold fails naming its entry.
 """
 
 from __future__ import annotations
 
-from jamflow.campaign import AnalysisSettings, Campaign, ConfigError, Entry
-from jamflow.costs import run_cost
+from jamflow.campaign.config import AnalysisSettings, Campaign, ConfigError, Entry
+from jamflow.campaign.costs import run_cost
 
 #: quasi-static relaxation steps per frame assumed for a simulate job's time request: ten
-#: times jamflow.costs' typical figure, since a frame may take its whole qs_max_steps
+#: times jamflow.campaign.costs' typical figure, since a frame may take its whole qs_max_steps
 RUNTIME_RELAX_STEPS = 2e5
 
 
@@ -27,7 +27,7 @@ def analyze_mem_mb(entry: Entry) -> int:
 
 
 def simulate_runtime(entry: Entry, rate: float, attempt: int = 1) -> int:
-    """Minutes for one simulation: 3x the cost model of :mod:`jamflow.costs` (LAMMPS on its
+    """Minutes for one simulation: 3x the cost model of :mod:`jamflow.campaign.costs` (LAMMPS on its
     ranks plus jamflow's conversion of every frame and the analysis of thinned frames in the
     job, quasi-static frames at RUNTIME_RELAX_STEPS), at least 10, times the attempt number."""
     run = run_cost(entry, rate, relax_steps=RUNTIME_RELAX_STEPS)
