@@ -4,9 +4,10 @@
 #   snakemake --cores 2 --configfile config/test.yaml    # the tiny one CI runs
 #   snakemake --profile profiles/slurm --configfile config/paper.yaml   # the SI at full size
 #
-# The data path: config.yaml -> workflow/rules/common.smk (validates, builds jamflow.campaign.config.Campaign)
-# -> prepare.smk (parameters.json, packings) -> simulate.smk (run.h5 per run) -> analyze.smk
-# (frames.csv per run and analysis variant) -> aggregate.smk (binned.csv) -> figures.smk.
+# The data path: config.yaml -> workflow/rules/common.smk (validates, builds
+# jamflow.campaign.config.Campaign) -> prepare.smk (parameters.json, packings) -> simulate.smk
+# (run.h5 per run) -> analyze.smk (frames.csv per run and analysis variant) -> aggregate.smk
+# (binned.csv) -> figures.smk.
 
 from snakemake.utils import min_version
 

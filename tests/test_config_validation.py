@@ -27,7 +27,7 @@ from jamflow.campaign.schema import (
     parameter_field_specs,
     validate_config,
 )
-from jamflow.commands.plan import load_campaign
+from jamflow.commands.cost import load_campaign
 from jamflow.params import BUILTIN_SETS, PHI_HEXAGONAL, get_parameter_set
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1293,7 +1293,7 @@ def qs_run(seed, jam_at, strains=QS_STRAINS, eps=(1e-3, 1e-8)):
 
 
 def test_fig5_sample_has_an_unjammed_window():
-    from jamflow.figures.campaign import pick_sample
+    from jamflow.figures.fig2to5 import pick_sample
 
     runs = pd.concat([qs_run(1, 0.01), qs_run(2, 0.12), qs_run(3, 0.08)], ignore_index=True)
     # seed 1 jams at 0.01, inside the SI's window; seed 2 is the first unjammed past 0.05

@@ -19,7 +19,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "ingest": ("jamflow.commands.ingest", "read existing LAMMPS dumps into a run file"),
     "aggregate": ("jamflow.commands.aggregate", "bin per-frame tables by Z_mu, Z_NR, Z or strain"),
     "figures": ("jamflow.commands.figures", "draw the SI figures and per-run diagnostics"),
-    "plan": ("jamflow.commands.plan", "runs, frames, CPU hours and disk of a campaign config"),
+    "plan": ("jamflow.commands.cost", "runs, frames, CPU hours and disk of a campaign config"),
 }
 
 

@@ -1,5 +1,6 @@
 # Helpers shared by all rules: config validation and the campaign object that answers every
-# question about runs and paths (the logic lives in src/jamflow/campaign/config.py, where it is tested).
+# question about runs and paths (the logic lives in src/jamflow/campaign/config.py, where it is
+# tested).
 
 import json
 import os

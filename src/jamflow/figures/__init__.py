@@ -21,8 +21,8 @@ Figures are drawn on Agg canvases without pyplot, so importing this never needs 
 """
 
 from jamflow.figures._common import read_tables
-from jamflow.figures.campaign import fig2, fig3, fig4, fig5
 from jamflow.figures.diagnostics import run_diagnostics, run_id, runs_in
+from jamflow.figures.fig2to5 import fig2, fig3, fig4, fig5
 from jamflow.figures.fig6 import fig6, fig6_strain
 from jamflow.figures.frame import (
     fig1b,

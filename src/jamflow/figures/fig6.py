@@ -32,7 +32,7 @@ from jamflow.figures._common import (
     select,
     set_color,
 )
-from jamflow.figures.campaign import (
+from jamflow.figures.fig2to5 import (
     BY_LABEL,
     _groups,
     _selection_text,

@@ -33,7 +33,7 @@ import yaml
 
 from jamflow.campaign.aggregate import aggregate
 from jamflow.figures._common import read_tables
-from jamflow.figures.campaign import fig2, fig3, fig4, fig5
+from jamflow.figures.fig2to5 import fig2, fig3, fig4, fig5
 from jamflow.figures.fig6 import fig6, fig6_strain
 from jamflow.figures.relaxation import relaxation
 

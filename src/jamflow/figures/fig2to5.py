@@ -1,4 +1,5 @@
-"""The SI figures drawn from campaign tables: Figs. 2, 3, 4 and 6 (aggregated), 5 (per frame).
+"""SI Figs. 2 to 5, drawn from campaign tables: Figs. 2, 3 and 4 from the aggregated table,
+Fig. 5 from the per-frame table (Fig. 6 is :mod:`jamflow.figures.fig6`).
 
 Every function takes the table(s), an output stem and selection keywords, writes
 ``<stem>.png`` and ``<stem>.pdf`` and returns the Figure. A panel whose selection has no rows

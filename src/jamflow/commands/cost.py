@@ -1,5 +1,8 @@
 """``jamflow plan``: runs, frames, CPU hours and disk of a campaign config, before it starts.
 
+The module is named for what it prints, the campaign's cost; a single run's plan is
+:mod:`jamflow.simulate.plan`.
+
 The config is checked as the workflow checks it (the JSON schema of
 ``workflow/schemas/config.schema.yaml`` when it is found, then :mod:`jamflow.campaign.config`), so a
 bad config gets the same error here. The cost model and its measured defaults are in
