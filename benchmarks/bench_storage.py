@@ -34,7 +34,7 @@ from jamflow.analysis import ROW_COLUMNS
 from jamflow.campaign import costs
 from jamflow.io.network import Box
 from jamflow.io.runfile import FORMAT, FrameData, RunWriter, open_run
-from jamflow.simulate.resume import MARKER_FIELDS
+from jamflow.simulate.frames import MARKER_FIELDS
 
 
 def synthetic_frame(k: int, n: int, cpp: float, rng: np.random.Generator) -> FrameData:

@@ -27,7 +27,8 @@ followed by another call is not a step). Counted:
 
 - **stays**: maximal runs of consecutive steps in one file;
 - **files**: distinct files;
-- **returns**: stays in a file the walk had already left;
+- **returns**: stays in a file the walk had already left (and **files returned to**: how many
+  distinct files those are);
 - **climbs back up**: returns that are the caller's file again after a callee in another file
   (the reader going back up the call stack to read on), as opposed to a call down into a file
   seen before.
@@ -470,16 +471,18 @@ def measure(src: Path) -> dict:
     walk.run()
     runs = stays(walk.steps)
     left: set[str] = set()
+    returned_to: set[str] = set()
     returns = climbs = 0
     for k, (path, back, _) in enumerate(runs):
         if path in left:
             returns += 1
             climbs += back
+            returned_to.add(path)
         if k:
             left.add(runs[k - 1][0])
     simulate = Counter(p for p, _, _ in runs if p.startswith(f"{ROOT}/simulate/"))
     return dict(stays=len(runs), files=len({p for p, _, _ in runs}), returns=returns,
-                climbs=climbs, simulate=dict(simulate), runs=runs)
+                returned_to=len(returned_to), climbs=climbs, simulate=dict(simulate), runs=runs)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -496,7 +499,8 @@ def main(argv: list[str] | None = None) -> int:
     visits = ", ".join(f"{Path(p).name} {n}" for p, n in
                        sorted(m["simulate"].items(), key=lambda kv: (-kv[1], kv[0])))
     print(f"{m['stays']} stays in {m['files']} files, {m['returns']} returns to a file it had "
-          f"left, {m['climbs']} climbs back up; in simulate/: {visits}")
+          f"left ({m['returned_to']} files returned to), {m['climbs']} climbs back up; stays in "
+          f"simulate/: {visits}")
     return 0
 
 

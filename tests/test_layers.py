@@ -1,10 +1,12 @@
-"""jamflow's imports point one way: no circle between modules, and no layer imports upward.
+"""jamflow's imports point one way: no circle between modules, and no package imports upward.
 
 Every ``import`` of a jamflow module is read from the source with :mod:`ast` — at module level
 and inside functions alike, so an import moved into a function to dodge a circle still counts.
-The layers, lowest first, are :data:`LAYERS`; a module may import its own layer and the ones
-below. A new module must be given a layer here, which is the point: where it sits is a
-decision, not an accident.
+The packages follow the pipeline (:data:`PACKAGES`, lowest first), and :data:`ALLOWED` says,
+for each, the packages it may import besides its own: the table is the rule. Inside
+:mod:`jamflow.simulate` a run's life reads in one direction (:data:`SIMULATE_ORDER`). A new
+module must belong to a package here, which is the point: where it sits is a decision, not an
+accident.
 """
 
 from __future__ import annotations
@@ -16,19 +18,36 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 
-#: lowest first; a module belongs to the first layer naming it or one of its parent packages
-LAYERS: list[tuple[str, tuple[str, ...]]] = [
-    ("foundation", ("jamflow", "jamflow._arrays", "jamflow.analysis._graph", "jamflow.params",
-                    "jamflow.relaxers")),
-    ("data", ("jamflow.io", "jamflow.analysis.stress", "jamflow.analysis.synthetic")),
-    ("analysis", ("jamflow.analysis", "jamflow.thinning", "jamflow.campaign.aggregate",
-                  "jamflow.campaign.transition")),
-    ("simulation", ("jamflow.simulate",)),
-    ("planning", ("jamflow.campaign", "jamflow.campaign.schema", "jamflow.campaign.costs",
-                  "jamflow.campaign.resources")),
-    ("presentation", ("jamflow.figures",)),
-    ("interface", ("jamflow.commands", "jamflow.cli")),
-]
+#: jamflow's packages, lowest first, and the modules each holds (a module, or a package with
+#: everything under it)
+PACKAGES: dict[str, tuple[str, ...]] = {
+    "foundation": ("jamflow", "jamflow._arrays", "jamflow.params", "jamflow.relaxers"),
+    "io": ("jamflow.io",),
+    "analysis": ("jamflow.analysis",),
+    "simulate": ("jamflow.simulate",),
+    "campaign": ("jamflow.campaign",),
+    "figures": ("jamflow.figures",),
+    "interface": ("jamflow.commands", "jamflow.cli"),
+}
+
+#: the packages each package may import besides its own. The simulation imports the analysis
+#: for the rows of thinned frames; the figures draw campaign tables and frames but never run
+#: anything; only the interface sees every package.
+ALLOWED: dict[str, set[str]] = {
+    "foundation": set(),
+    "io": {"foundation"},
+    "analysis": {"foundation", "io"},
+    "simulate": {"foundation", "io", "analysis"},
+    "campaign": {"foundation", "io", "analysis", "simulate"},
+    "figures": {"foundation", "io", "analysis", "campaign"},
+    "interface": {"foundation", "io", "analysis", "simulate", "campaign", "figures"},
+}
+
+#: a run's life in :mod:`jamflow.simulate`, the tools first, then plan -> start -> frames ->
+#: finish, the orchestrator and the packing (a run of its own): a module imports only those
+#: before it (the package's ``__init__``, which gathers the public names, is not in the order)
+SIMULATE_ORDER = ("process", "plugin", "plan", "inputs", "start", "frames", "finish", "run",
+                  "prepare")
 
 
 def module_files(src: Path, package: str) -> dict[str, Path]:
@@ -113,23 +132,44 @@ def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return cycles
 
 
-def layer_of(module: str) -> int:
-    for rank, (_, prefixes) in enumerate(LAYERS):
-        if any(module == p or module.startswith(p + ".") for p in prefixes if p != "jamflow"):
-            return rank
-    if module == "jamflow":
-        return 0
-    raise KeyError(module)
+def package_of(module: str) -> str:
+    """The package of :data:`PACKAGES` that holds ``module`` (the longest name that matches)."""
+    best, length = None, -1
+    for package, names in PACKAGES.items():
+        for name in names:
+            matches = module == name or (name != "jamflow" and module.startswith(name + "."))
+            if matches and len(name) > length:
+                best, length = package, len(name)
+    if best is None:
+        raise KeyError(module)
+    return best
 
 
-def upward_imports(graph: dict[str, set[str]]) -> list[str]:
-    """'a (layer) -> b (layer)' for every import of a higher layer."""
+def forbidden_imports(graph: dict[str, set[str]]) -> list[str]:
+    """'a (package) imports b (package)' for every import that :data:`ALLOWED` does not allow."""
     bad = []
     for module, targets in sorted(graph.items()):
+        mine = package_of(module)
         for target in sorted(targets):
-            if layer_of(target) > layer_of(module):
-                bad.append(f"{module} ({LAYERS[layer_of(module)][0]}) imports {target} "
-                           f"({LAYERS[layer_of(target)][0]})")
+            theirs = package_of(target)
+            if theirs != mine and theirs not in ALLOWED[mine]:
+                bad.append(f"{module} ({mine}) imports {target} ({theirs})")
+    return bad
+
+
+def backward_in_simulate(graph: dict[str, set[str]]) -> list[str]:
+    """'a imports b' for every import inside :mod:`jamflow.simulate` of a module that comes
+    later in :data:`SIMULATE_ORDER` (or of the package itself)."""
+    bad = []
+    for module, targets in sorted(graph.items()):
+        if not module.startswith("jamflow.simulate."):
+            continue
+        rank = SIMULATE_ORDER.index(module.split(".")[2])
+        for target in sorted(targets):
+            if target == "jamflow.simulate" or (
+                    target.startswith("jamflow.simulate.")
+                    and SIMULATE_ORDER.index(target.split(".")[2]) > rank):
+                bad.append(f"{module} imports {target}")
     return bad
 
 
@@ -137,22 +177,35 @@ def upward_imports(graph: dict[str, set[str]]) -> list[str]:
 GRAPH = import_graph(SRC, "jamflow")
 
 
-def test_every_module_has_a_layer():
+def test_every_module_has_a_package():
     unplaced = []
     for module in GRAPH:
         try:
-            layer_of(module)
+            package_of(module)
         except KeyError:
             unplaced.append(module)
-    assert not unplaced, f"give these modules a layer in LAYERS: {unplaced}"
+    assert not unplaced, f"give these modules a package in PACKAGES: {unplaced}"
+
+
+def test_the_table_points_one_way():
+    order = list(PACKAGES)
+    assert set(ALLOWED) == set(order)
+    for package, allowed in ALLOWED.items():
+        assert all(order.index(other) < order.index(package) for other in allowed), package
 
 
 def test_no_import_circle():
     assert import_cycles(GRAPH) == []
 
 
-def test_no_import_points_upward():
-    assert upward_imports(GRAPH) == []
+def test_every_import_is_allowed():
+    assert forbidden_imports(GRAPH) == []
+
+
+def test_a_run_reads_in_one_direction():
+    modules = {m.split(".")[2] for m in GRAPH if m.startswith("jamflow.simulate.")}
+    assert modules == set(SIMULATE_ORDER), "give new modules of jamflow.simulate a place"
+    assert backward_in_simulate(GRAPH) == []
 
 
 def test_only_the_interface_imports_commands():
@@ -199,8 +252,28 @@ def test_checker_finds_a_circle_in_jamflow_when_one_is_added():
         c for c in import_cycles(graph) if "jamflow.campaign.costs" in c and len(c) == 2]
 
 
-def test_checker_finds_an_upward_import():
+def test_checker_finds_an_import_against_the_table():
     graph = {m: set(t) for m, t in GRAPH.items()}
-    graph["jamflow.thinning"].add("jamflow.commands.analyze")
-    assert upward_imports(graph) == [
-        "jamflow.thinning (analysis) imports jamflow.commands.analyze (interface)"]
+    graph["jamflow.io.runfile"].add("jamflow.analysis.run")
+    graph["jamflow.figures.frame"].add("jamflow.simulate.run")
+    assert forbidden_imports(graph) == [
+        "jamflow.figures.frame (figures) imports jamflow.simulate.run (simulate)",
+        "jamflow.io.runfile (io) imports jamflow.analysis.run (analysis)"]
+
+
+def test_checker_finds_a_run_read_backwards():
+    graph = {m: set(t) for m, t in GRAPH.items()}
+    graph["jamflow.simulate.plan"].add("jamflow.simulate.start")
+    graph["jamflow.simulate.frames"].add("jamflow.simulate")
+    assert backward_in_simulate(graph) == [
+        "jamflow.simulate.frames imports jamflow.simulate",
+        "jamflow.simulate.plan imports jamflow.simulate.start"]
+
+
+def test_a_package_is_told_from_its_modules():
+    assert package_of("jamflow") == "foundation"
+    assert package_of("jamflow.relaxers.quench") == "foundation"
+    assert package_of("jamflow.analysis.rigidity._locality") == "analysis"
+    assert package_of("jamflow.cli") == "interface"
+    with pytest.raises(KeyError):
+        package_of("jamflow.elsewhere")

@@ -16,7 +16,7 @@ from jamflow.io.runfile import open_run
 from jamflow.simulate import SimulationError, run_simulation
 from jamflow.simulate import plugin as plugin_mod
 from jamflow.simulate.process import _signal_text
-from jamflow.simulate.record import damping_attrs
+from jamflow.simulate.start import damping_attrs
 
 pytestmark = pytest.mark.slow
 KW = dict(protocol="finite_rate", rate=1e-2, strain_max=0.01, frame_interval=0.01, N=32,

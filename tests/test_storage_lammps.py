@@ -9,7 +9,7 @@ from jamflow.analysis.run import analyze_run
 from jamflow.campaign.config import Campaign
 from jamflow.io.runfile import contact_sums, open_run
 from jamflow.simulate import run_simulation
-from jamflow.thinning import parse_row_analysis
+from jamflow.simulate.plan import parse_row_analysis
 
 pytestmark = pytest.mark.slow
 

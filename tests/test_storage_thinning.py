@@ -7,7 +7,8 @@ import pytest
 from jamflow.analysis.run import analyze_run
 from jamflow.analysis.synthetic import lattice_network
 from jamflow.io.runfile import FrameData, RunWriter, open_run
-from jamflow.thinning import FrameStore, parse_row_analysis
+from jamflow.simulate.frames import FrameStore
+from jamflow.simulate.plan import parse_row_analysis
 
 ATTRS = {"params": {"mu": 1.0, "N": 144}, "protocol": "finite_rate", "rate": 1e-3, "seed": 4,
          "set_name": "I"}

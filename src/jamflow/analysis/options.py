@@ -2,8 +2,8 @@
 
 ``jamflow analyze`` takes them, a campaign writes them for each analysis variant
 (:meth:`jamflow.campaign.config.AnalysisSettings.cli_args`), and a thinned frame's rows are made
-from them (:func:`jamflow.thinning.parse_row_analysis`), so the three read the same words the same
-way.
+from them (:func:`jamflow.simulate.plan.parse_row_analysis`), so the three read the same words the
+same way.
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ Layout (``format = "jamflow-run"``, ``format_version = 2``, "lean frames")::
         constants          (N,) like /particles: only in a frame whose ids, types, radii or
                            masses differ from frame 0's (never in a LAMMPS run of jamflow)
 
-    A thinned frame (``keep_arrays=False``, see ``store_every`` in :mod:`jamflow.thinning`)
+    A thinned frame (``keep_arrays=False``, see ``store_every`` in :mod:`jamflow.simulate.frames`)
     has no datasets; its group has the attribute ``kept = 0`` and, in the JSON attribute
     ``rows``, the analysis rows computed while the frame was produced.
 

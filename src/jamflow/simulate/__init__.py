@@ -11,21 +11,29 @@ and the older restart files. ``cd run.lammps && lmp -in run.in`` reruns a run by
 Resuming (``resume=True``) continues from the restart file of the last frame in the run file;
 nothing after that frame is trusted.
 
-The layer is a small package, one module per job:
+A run's life reads in one direction, plan -> start -> frames -> finish, one module per stage;
+a module imports only those before it in the order process, plugin, plan, inputs, start,
+frames, finish, run, prepare (``tests/test_layers.py``):
 
 - :mod:`~jamflow.simulate.plan`: what a run will do, resolved once (protocol, frames,
   storage, launch);
-- :mod:`~jamflow.simulate.inputs`: LAMMPS inputs rendered from the templates;
-- :mod:`~jamflow.simulate.process`: running ``lmp`` (MPI, errors, signals);
-- :mod:`~jamflow.simulate.resume`: frame markers, restart files, resume bookkeeping;
-- :mod:`~jamflow.simulate.record`: what the run file records about its run;
-- :mod:`~jamflow.simulate.packing`: starting from a prepared packing;
-- :mod:`~jamflow.simulate.start`: a fresh run, a run from a packing, or a resume;
-- :mod:`~jamflow.simulate.frames`: each complete frame into the run file;
+- :mod:`~jamflow.simulate.start`: a fresh run, a resume after its last complete frame, or a
+  run from a prepared packing, and what the run file records about its run;
+- :mod:`~jamflow.simulate.frames`: each complete frame, followed by its marker, read from its
+  dumps and stored in the run file (kept or thinned);
+- :mod:`~jamflow.simulate.finish`: the run file's status once LAMMPS has stopped;
 - :mod:`~jamflow.simulate.run`: the orchestrator, plan -> start -> frames -> finish;
-- :mod:`~jamflow.simulate.prepare`: the unjammed packing that every rate of a seed shears.
+- :mod:`~jamflow.simulate.prepare`: the unjammed packing that every rate of a seed shears (a
+  run of its own).
+
+The tools the stages use:
+
+- :mod:`~jamflow.simulate.process`: running ``lmp`` (MPI, errors, signals);
+- :mod:`~jamflow.simulate.plugin`: the compiled ``fix damp/affine``;
+- :mod:`~jamflow.simulate.inputs`: LAMMPS inputs rendered from the templates.
 """
 
+from jamflow.simulate.frames import MARKER_FIELDS, read_markers
 from jamflow.simulate.inputs import (
     damping_blocks,
     frame_dumps,
@@ -46,9 +54,8 @@ from jamflow.simulate.process import (
     lammps_env,
     run_lammps,
 )
-from jamflow.simulate.record import run_attrs
-from jamflow.simulate.resume import MARKER_FIELDS, read_markers
 from jamflow.simulate.run import run_simulation, simulate
+from jamflow.simulate.start import run_attrs
 
 __all__ = [
     "DEFAULT_RATE", "MARKER_FIELDS", "PROTOCOLS", "Plan", "RunPlan", "SimulationError",

@@ -1,20 +1,72 @@
-"""Collecting frames while LAMMPS runs: each complete frame, read from its dumps, checked for
-force balance and stored in the run file, then its dumps and older restart files deleted."""
+"""The third stage of a run: its frames, collected while LAMMPS runs, and how they are stored.
+
+LAMMPS prints a ``FRAME`` line into ``frames.txt`` once a frame's dumps and restart file are
+complete (:func:`read_markers`). :class:`FrameCollector` follows these lines: each complete
+frame is read from its dumps, checked for force balance (:func:`read_frame`) and stored in
+the run file (:class:`FrameStore`); then its dumps and the older restart files are deleted.
+
+How frames are stored: with ``store_every = k`` a run keeps the particles and contacts of
+frames 0, k, 2k, ... and of its last frame; every other frame keeps its strain, step, box and
+LAMMPS numbers (the frame meta) and the per-frame analysis rows of the requested analysis
+variants, computed here while the frame is produced, by the code ``jamflow analyze`` runs
+(:func:`jamflow.analysis.run.thinned_rows`). ``jamflow analyze`` then reads those rows for the
+thinned frames and analyses the kept ones, so its table covers every frame and equals the
+table of the unthinned run.
+
+Why rows written as the frame is produced, and not a whole analysis in the simulate job: the
+rows are committed with their frame in the run file (one flush), so a killed run keeps them
+and a resumed run goes on from there; the analyze jobs, their directories, the aggregation
+and the figures stay as they are; and the kept frames can still be re-analysed with new
+settings. The price: a thinned frame has rows only for the variants given when it was produced
+(in a campaign, the entry's analysis variants; changing them reruns the simulation, as a
+changed parameter does), and the analysis of thinned frames runs in the simulate job.
+"""
 
 from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from jamflow.analysis.run import thinned_rows
 from jamflow.io.dumps import build_frame, read_dump
 from jamflow.io.forcebalance import balance_meta
 from jamflow.io.runfile import FrameData, RunWriter
-from jamflow.params import ParameterSet
-from jamflow.simulate.plan import RunPlan
-from jamflow.simulate.resume import _drop_old_restarts, read_markers
-from jamflow.thinning import FrameStore
+from jamflow.params import QS_TOL_REL, ParameterSet
+from jamflow.simulate.plan import Plan, RunPlan, check_storage, restart_tag
+
+MARKER_FIELDS = ("index", "step", "strain", "relax_steps", "converged", "fmax", "tmax", "ke",
+                 "press", "pxx", "pyy", "pxy", "pxx_virial", "pyy_virial", "pxy_virial")
+#: printed after MARKER_FIELDS by quasi-static frames only: the relaxation's time (steps x dt)
+QS_MARKER_FIELDS = ("relax_time",)
+
+
+def read_markers(path: Path) -> dict[int, dict[str, Any]]:
+    """Complete ``FRAME`` lines of ``frames.txt`` by frame index (the last one of an index wins)."""
+    out: dict[int, dict[str, Any]] = {}
+    if not path.exists():
+        return out
+    text = path.read_text()
+    for line in text.splitlines(keepends=True):
+        if not line.endswith("\n") or not line.startswith("FRAME "):
+            continue
+        parts = line.split()[1:]
+        if len(parts) == len(MARKER_FIELDS):
+            names = MARKER_FIELDS
+        elif len(parts) == len(MARKER_FIELDS) + len(QS_MARKER_FIELDS):
+            names = MARKER_FIELDS + QS_MARKER_FIELDS
+        else:
+            continue
+        rec: dict[str, Any] = {}
+        for key, val in zip(names, parts, strict=True):
+            rec[key] = float(val)
+        for key in ("index", "step", "relax_steps"):
+            rec[key] = int(round(rec[key]))
+        rec["converged"] = bool(rec["converged"])
+        out[rec["index"]] = rec
+    return out
 
 
 class FrameCollector:
@@ -102,3 +154,49 @@ def read_frame(workdir: Path, tag: str, k: int, marker: dict[str, Any],
             and marker.get("relax_time") is not None:
         frame.meta["force_balanced"] = False
     return frame
+
+
+def _drop_old_restarts(workdir: Path, plan: Plan, keep: str) -> None:
+    """Delete restart files of frames before ``keep`` (the newest committed frame)."""
+    for p in (workdir / "restarts").glob("frame.*.restart"):
+        tag = restart_tag(p)
+        if tag.isdigit() and int(tag) < int(keep):
+            p.unlink(missing_ok=True)
+
+
+class FrameStore:
+    """Appends a run's frames, keeping the arrays of every ``store_every``-th frame and the last.
+
+    ``row_analyses`` are ``jamflow analyze`` option strings (see
+    :func:`~jamflow.simulate.plan.check_storage`);
+    thinned frames keep one row per string. ``store_forces`` keeps LAMMPS's per-atom force and
+    torque in the kept frames (otherwise they are recomputed from the contacts on load).
+    """
+
+    def __init__(self, writer: RunWriter, n_frames: int, store_every: int = 1,
+                 row_analyses: Sequence[str] = (), store_forces: bool = False):
+        self.variants = check_storage(store_every, row_analyses)
+        self.writer = writer
+        self.last = n_frames - 1
+        self.store_every = store_every
+        writer.store_forces = bool(store_forces) or writer.version == 1
+        writer.set_attrs(store_every=store_every, row_analyses=list(row_analyses),
+                         store_forces=writer.store_forces)
+        self.attrs = writer.attrs
+
+    def keeps(self, k: int) -> bool:
+        """Whether frame ``k`` keeps its particles and contacts."""
+        return k % self.store_every == 0 or k >= self.last
+
+    def __call__(self, frame: FrameData) -> None:
+        if self.keeps(frame.index):
+            self.writer.append(frame)
+            return
+        if "fmax_contacts" not in frame.meta:
+            # the force-balance residuals come from the contacts, which are not kept: record
+            # them as the analysis would recompute them (jamflow.analysis.run.relaxation_columns)
+            params = self.attrs.get("params") or {}
+            frame.meta.update(balance_meta(frame.arrays, float(params.get("qs_tol", 1e-9)),
+                                           float(params.get("qs_tol_rel", QS_TOL_REL))))
+        rows = thinned_rows(frame.as_frame(), self.attrs, self.variants)
+        self.writer.append(frame, keep_arrays=False, rows=rows)

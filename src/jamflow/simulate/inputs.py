@@ -259,7 +259,7 @@ def frame_dumps(every: int, tag: str, velocities: str = "vx vy omegaz") -> str:
 
 
 #: the numbers of a FRAME marker after "FRAME index step strain relax_steps converged"
-#: (see ``jamflow.simulate.resume.MARKER_FIELDS``)
+#: (see ``jamflow.simulate.frames.MARKER_FIELDS``)
 MARKER_VALUES = ("$(v_fm:%.17g) $(v_tm:%.17g) $(ke:%.17g) $(press:%.17g) $(pxx:%.17g) "
                  "$(pyy:%.17g) $(pxy:%.17g) $(c_pvir[1]:%.17g) $(c_pvir[2]:%.17g) "
                  "$(c_pvir[4]:%.17g)")

@@ -1,5 +1,10 @@
-"""What a run will do: its frames laid out in strain (:class:`Plan`), and everything else one
-simulation needs, resolved once (:class:`jamflow.simulate.plan.RunPlan`)."""
+"""The first stage of a run: what it will do, resolved once, before anything is written.
+
+Its frames laid out in strain (:class:`Plan`, with the names of their dump and restart files),
+and everything else one simulation needs (:class:`RunPlan`): the parameter set, the seed, the
+prepared packing, how frames are stored (:func:`check_storage`) and how LAMMPS is launched.
+Every error names the option.
+"""
 
 from __future__ import annotations
 
@@ -9,8 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from jamflow.analysis.options import parse_analysis_options
 from jamflow.params import ParameterSet, resolve_parameter_set
-from jamflow.thinning import FrameStore
 
 PROTOCOLS = ("quasistatic", "finite_rate")
 DEFAULT_RATE = 5e-4
@@ -30,6 +35,12 @@ class Plan:
     def frame_tag(self, k: int, step: int) -> str:
         """The name part of frame k's dump and restart files."""
         return str(step) if self.protocol == "finite_rate" else str(k)
+
+
+def restart_tag(path: Path) -> str:
+    """The frame tag of a restart file ``restarts/frame.<tag>.restart`` (see
+    :meth:`Plan.frame_tag`)."""
+    return path.name[len("frame."):-len(".restart")]
 
 
 def make_plan(ps: ParameterSet, protocol: str, strain_max: float, rate: float | None = None,
@@ -70,7 +81,8 @@ class RunPlan:
     :func:`jamflow.simulate.run.run_simulation`); the run is then started
     (:func:`jamflow.simulate.start.start_run`), its frames collected as LAMMPS writes them
     (:class:`jamflow.simulate.frames.FrameCollector`) and finished
-    (:func:`jamflow.simulate.run.simulate`).
+    (:func:`jamflow.simulate.finish.finish_run`), in that order, by
+    :func:`jamflow.simulate.run.simulate`.
     """
 
     params: ParameterSet
@@ -79,7 +91,7 @@ class RunPlan:
     out: Path
     #: a prepared packing (a run file holding frame 0 and its restart file) to shear, or None
     packing: Path | None = None
-    #: how frames are stored (:class:`jamflow.thinning.FrameStore`)
+    #: how frames are stored (:func:`check_storage`, :class:`~jamflow.simulate.frames.FrameStore`)
     store_every: int = 1
     row_analyses: tuple[str, ...] = ()
     store_forces: bool = False
@@ -105,7 +117,7 @@ class RunPlan:
             overrides["N"] = N
         ps = resolve_parameter_set(param_set, overrides, extra_sets)
         check_seed(seed)
-        FrameStore.check(store_every, row_analyses)
+        check_storage(store_every, row_analyses)
         return cls(ps, seed, make_plan(ps, protocol, strain_max, rate, frame_interval),
                    Path(out), None if packing is None else Path(packing), store_every,
                    tuple(row_analyses), bool(store_forces), ranks, mpi_launcher, lmp)
@@ -136,3 +148,33 @@ def check_seed(seed: int) -> int:
     if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed <= 10_000_000:
         raise ValueError(f"seed must be an integer in 0..10000000, got {seed!r}")
     return seed
+
+
+def parse_row_analysis(options: str) -> dict:
+    """Keyword arguments of :func:`jamflow.analysis.run.run_analysis` from ``jamflow analyze``
+    options, e.g. ``"--epsilon 1e-08 --contacts geometric --k 3 --l 2"``.
+
+    The options are read by ``jamflow analyze``'s own option definitions and mapping
+    (:mod:`jamflow.analysis.options`), so a thinned frame's row is made with exactly the
+    settings the analyze job of the same options uses.
+    """
+    try:
+        return parse_analysis_options(options, prog="--row-analysis")
+    except ValueError as exc:
+        raise ValueError(f"--row-analysis {options!r}: {exc}") from None
+
+
+def check_storage(store_every: int, row_analyses: Sequence[str] = ()) -> list[dict]:
+    """Validate how frames are stored before anything is written; the parsed analysis variants
+    of the thinned frames (:func:`parse_row_analysis`; none without thinning).
+
+    With ``store_every = k`` a run keeps the arrays of every k-th frame and the last
+    (:class:`jamflow.simulate.frames.FrameStore`); the others keep only rows of the analysis
+    variants ``row_analyses``, so thinning without one would lose frames to the analysis.
+    """
+    if not isinstance(store_every, int) or isinstance(store_every, bool) or store_every < 1:
+        raise ValueError(f"store_every must be an integer >= 1, got {store_every!r}")
+    if store_every > 1 and not row_analyses:
+        raise ValueError("store_every > 1 needs at least one analysis variant "
+                         "(--row-analysis): thinned frames would be lost to the analysis")
+    return [parse_row_analysis(o) for o in row_analyses] if store_every > 1 else []

@@ -23,7 +23,7 @@ def prepare_packing(
 
     The packing is a run file with frame 0 only, plus the LAMMPS restart file of that state in
     ``<out stem>.lammps/restarts``; :func:`jamflow.simulate.run.run_simulation` with
-    ``packing=out`` shears it (:mod:`jamflow.simulate.packing`).
+    ``packing=out`` shears it (:func:`jamflow.simulate.start.start_from_packing`).
     """
     # a finite-rate run with no strain: frame 0 is the prepared state itself, at step 0, so the
     # shear that starts from it counts strain from step 0 in either protocol

@@ -1,9 +1,11 @@
 """One simulation: parameter set + seed -> LAMMPS -> frames appended to the run file.
 
-The orchestrator reads in one screen: a :class:`~jamflow.simulate.plan.RunPlan` built once
-(``RunPlan.build``), then start (:func:`~jamflow.simulate.start.start_run`: fresh, from a
-packing, or resumed), run LAMMPS while a :class:`~jamflow.simulate.frames.FrameCollector`
-stores each frame it completes, and finish (status, versions, force-balance report).
+The orchestrator reads in one screen, one stage module after the other: a
+:class:`~jamflow.simulate.plan.RunPlan` built once (``RunPlan.build``), then start
+(:func:`~jamflow.simulate.start.start_run`: fresh, resumed, or from a packing), run LAMMPS
+while a :class:`~jamflow.simulate.frames.FrameCollector` stores each frame it completes, and
+finish (:func:`~jamflow.simulate.finish.finish_run`: status, versions, force-balance report,
+or why LAMMPS stopped early).
 """
 
 from __future__ import annotations
@@ -17,10 +19,11 @@ from typing import Any
 from jamflow.io.runfile import RunWriter
 from jamflow.io.runlock import WriterLock
 from jamflow.params import ParameterSet
+from jamflow.simulate.finish import finish_run
 from jamflow.simulate.frames import FrameCollector
 from jamflow.simulate.plan import RunPlan, workdir_for
-from jamflow.simulate.process import SimulationError, lammps_version, run_lammps
-from jamflow.simulate.start import Start, start_run
+from jamflow.simulate.process import run_lammps
+from jamflow.simulate.start import start_run
 
 
 def run_simulation(
@@ -125,49 +128,10 @@ def _simulate(run: RunPlan, resume: bool, overwrite: bool, progress: bool,
         run_lammps(start.input_text, start.input_name, run.workdir, run.label, run.ranks,
                    run.mpi_launcher, on_poll=frames.collect, lmp=run.lmp)
     except BaseException as exc:
-        _stop(start, frames, exc)
+        finish_run(run, start, frames, stopped_by=exc)
         raise
-    _finish(run, start, frames)
+    finish_run(run, start, frames)
     return run.out
-
-
-def _stop(start: Start, frames: FrameCollector, exc: BaseException) -> None:
-    """LAMMPS failed or was interrupted: keep every frame that did complete, and say why the
-    run file is not complete."""
-    if isinstance(exc, SimulationError):
-        frames.collect(finished=False)
-        status, error = "failed", str(exc)
-    else:
-        # e.g. a dump that cannot be read, or Ctrl-C: the stored frames stay valid
-        status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "failed"
-        error = f"{type(exc).__name__}: {exc}"
-    start.writer.set_attrs(status=status, error=error)
-    start.writer.close()
-
-
-def _finish(run: RunPlan, start: Start, frames: FrameCollector) -> None:
-    writer = start.writer
-    writer.set_attrs(lammps_version=lammps_version(run.workdir))
-    prepared = run.workdir / "prepared.txt"
-    if start.first_frame == 0 and prepared.exists():
-        # e.g. "PREPARED energy 1e-17 fnorm 3e-9 press 1e-9": the state the shear starts from
-        words = prepared.read_text().split()
-        info = dict(zip(words[1::2], map(float, words[2::2]), strict=False))
-        writer.set_attrs(preparation_result=info)
-    if not frames.complete:
-        writer.set_attrs(status="failed", error=f"LAMMPS finished after {frames.next_frame} "
-                         f"of {run.frames.n_frames} frames")
-        writer.close()
-        raise SimulationError(f"run {run.label}: LAMMPS finished but only {frames.next_frame} "
-                              f"of {run.frames.n_frames} frames were written [see "
-                              f"{run.workdir}]")
-    if frames.unbalanced:
-        # relaxed and extended (see templates/quasistatic.in) and still not in force balance:
-        # flagged force_balanced = False, which aggregates and figures leave out
-        _say(True, f"[{run.label}] {len(frames.unbalanced)} quasi-static frame(s) NOT in force "
-             f"balance (max|F| or max|T| >= qs_tol {run.params.qs_tol:g}): {frames.unbalanced}")
-    writer.set_attrs(status="complete")
-    writer.close()
 
 
 def _say(progress: bool, msg: str) -> None:
