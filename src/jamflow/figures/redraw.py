@@ -96,9 +96,9 @@ def redraw(folder: str | Path, source: str | Path | None = None) -> list[Path]:
 
     Parameters
     ----------
-    folder : path
+    folder : str or Path
         The figure folder (``docs/figures``, ``docs/showcase``, ...).
-    source : path, optional
+    source : str or Path, optional
         A campaign's ``results/aggregate/frames.csv``: stored as the folder's table first.
 
     Returns
