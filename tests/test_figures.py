@@ -18,7 +18,7 @@ from jamflow import figures as F
 from jamflow.commands import figures as figures_cmd
 from jamflow.figures import frame as frame_mod
 from jamflow.figures._common import caption, read_tables, sci
-from jamflow.network import Box, ContactNetwork
+from jamflow.io.network import Box, ContactNetwork
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _synth import aggregate_table, frames_table  # noqa: E402
@@ -660,7 +660,7 @@ def test_packing_picture_rejects_mismatched_result(tmp_path):
 
 
 def test_packing_picture_with_the_real_analysis(tmp_path):
-    analysis = pytest.importorskip("jamflow.analysis")
+    analysis = pytest.importorskip("jamflow.analysis.frame")
     net = lattice_network()
     params = analysis.AnalysisParams(mu=1.0, epsilon=1e-12, weak_as_sliding=False, k=3, l=2)
     res = analysis.analyze_frame(net, params)
@@ -799,7 +799,7 @@ def test_empty_epsilon_is_still_drawn(agg, frames, tmp_path):
 
 def write_run(path, network, attrs, strains=(0.25,)):
     """A run file holding ``network`` once per strain (the fields the format needs)."""
-    from jamflow.runfile import FrameData, RunWriter
+    from jamflow.io.runfile import FrameData, RunWriter
 
     n, c = network.n_particles, network.n_contacts
     arrays = {
@@ -817,7 +817,7 @@ def write_run(path, network, attrs, strains=(0.25,)):
 
 
 def test_cli_frame_figures_from_a_run_file(tmp_path, monkeypatch):
-    pytest.importorskip("jamflow.runfile")
+    pytest.importorskip("jamflow.io.runfile")
     seen = {}
     real_fig1b, real_packing = F.fig1b, F.packing_picture
 
@@ -946,7 +946,7 @@ def assert_no_line_across_missing_bins(x, width):
 
 @pytest.fixture(scope="module")
 def campaign():
-    from jamflow.aggregate import aggregate
+    from jamflow.campaign.aggregate import aggregate
 
     fr = campaign_frames()
     return fr, aggregate(fr, {"Z_mu": 0.1, "Z_NR": 0.1, "strain": 0.05})
@@ -1176,7 +1176,7 @@ def fig6_frames(seed=3):
 
 
 def test_fig6_draws_every_frame_and_counts_the_maxwell_breaks(tmp_path):
-    from jamflow.aggregate import aggregate
+    from jamflow.campaign.aggregate import aggregate
 
     fr = fig6_frames()
     # a frictionless set whose frames all lack non-rattlers (force-free below jamming)
@@ -1293,7 +1293,7 @@ def qs_run(seed, jam_at, strains=QS_STRAINS, eps=(1e-3, 1e-8)):
 
 
 def test_fig5_sample_has_an_unjammed_window():
-    from jamflow.figures.campaign import pick_sample
+    from jamflow.figures.fig2to5 import pick_sample
 
     runs = pd.concat([qs_run(1, 0.01), qs_run(2, 0.12), qs_run(3, 0.08)], ignore_index=True)
     # seed 1 jams at 0.01, inside the SI's window; seed 2 is the first unjammed past 0.05

@@ -15,17 +15,17 @@ import pandas as pd
 import pytest
 
 from jamflow.analysis import AnalysisParams, analyze_frame
-from jamflow.campaign import Campaign, ConfigError
-from jamflow.network import ContactNetwork
-from jamflow.pseudofrictional import (
+from jamflow.analysis.pseudofrictional import (
     PSEUDO_MODE,
     PSEUDO_RULES,
     analyze_pseudo_frictional,
     balance_matrix,
     parse_pseudo_mu,
 )
-from jamflow.pseudofrictional import solve_pseudo_forces as solve_pseudo_forces_by_rule
-from jamflow.synthetic import lattice_network
+from jamflow.analysis.pseudofrictional import solve_pseudo_forces as solve_pseudo_forces_by_rule
+from jamflow.analysis.synthetic import lattice_network
+from jamflow.campaign.config import Campaign, ConfigError
+from jamflow.io.network import ContactNetwork
 
 OVERLAP = 1e-3
 
@@ -364,7 +364,7 @@ def frictionless_run(tmp_path_factory):
 @pytest.mark.slow
 def test_cli_pseudo_frictional_table(frictionless_run, tmp_path):
     from jamflow.cli import main
-    from jamflow.runfile import load_frame
+    from jamflow.io.runfile import load_frame
 
     tables = {}
     for mu in ("inf", "1.0"):
@@ -413,7 +413,7 @@ def test_cli_pseudo_frictional_table(frictionless_run, tmp_path):
 
 
 def test_pseudo_refuses_frictional_runs(tmp_path):
-    from jamflow.runanalysis import _pseudo_analysis
+    from jamflow.analysis.run import _pseudo_analysis
 
     with pytest.raises(ValueError, match="frictionless runs"):
         _pseudo_analysis("run.h5", AnalysisParams(mu=1.0), 1.0, None, None, None, False, 1)
@@ -428,8 +428,8 @@ def test_pseudo_z_of_force_free_frames_does_not_move_with_qs_tol(tmp_path):
     quench stopped at qs_tol = 1e-9 and 1e-8: every frame is force-free, and where the quench
     leaves the disks depends on where it stopped, but the pseudo-frictional analysis of the
     contacts by gap (delta = 1e-4, the campaign's default) does not."""
-    from jamflow.campaign import DEFAULT_CONTACT_GAP
-    from jamflow.runfile import open_run
+    from jamflow.campaign.config import DEFAULT_CONTACT_GAP
+    from jamflow.io.runfile import open_run
     from jamflow.simulate import run_simulation
 
     rows, positions = {}, {}
@@ -463,7 +463,7 @@ def test_a_load_rounded_to_none_carries_no_friction(monkeypatch):
     rounding, so the contact carries no friction and is not mobilized (with |ft| > 0 at
     fn = 0 the threshold |ft|/fn > mu - eps would call it mobilized; found in the default
     campaign's F0 frames)."""
-    import jamflow.pseudofrictional as P
+    import jamflow.analysis.pseudofrictional as P
 
     real = P._linprog
 

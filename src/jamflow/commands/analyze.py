@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from jamflow.analysis_options import add_analysis_arguments, analysis_options
+from jamflow.analysis.options import add_analysis_arguments, analysis_options
 
 
 def add_arguments(p):
@@ -34,7 +34,7 @@ def parse_labels(items):
 
 def run_state(path: Path) -> tuple[str, str]:
     """(status, one line naming the status and the frames present) of a run file."""
-    from jamflow.runfile import open_run
+    from jamflow.io.runfile import open_run
 
     with open_run(path) as run:
         status = str(run.attrs.get("status", "unknown"))
@@ -49,7 +49,7 @@ def run_state(path: Path) -> tuple[str, str]:
 
 
 def run(args) -> int:
-    from jamflow.runanalysis import analyze_run
+    from jamflow.analysis.run import analyze_run
 
     labels = parse_labels(args.label)
     status, state = run_state(args.run)

@@ -1,0 +1,224 @@
+"""Analyse every frame of a per-run HDF5 file into the per-frame table.
+
+This is the glue between :mod:`jamflow.io.runfile` (what LAMMPS produced) and
+:mod:`jamflow.analysis.frame` (what one frame means): it reads the run's parameter set for mu, adds
+the run's identity (set, protocol, rate, seed, N) and each frame's strain and convergence flags
+to the rows, and returns a pandas DataFrame.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from jamflow.analysis.frame import AnalysisParams, FrameAnalysis
+from jamflow.analysis.pseudofrictional import (
+    DEFAULT_PSEUDO_RULE,
+    PSEUDO_EPSILON,
+    PSEUDO_MODE,
+    STANDARD_MODE,
+    PseudoFrictionalAnalysis,
+)
+from jamflow.analysis.rattlers import default_rattler_rule
+from jamflow.io.forcebalance import balance_meta
+from jamflow.io.runfile import open_run
+from jamflow.params import QS_TOL_REL
+
+
+def run_identity(attrs: dict) -> dict:
+    params = attrs.get("params", {}) or {}
+    rate = attrs.get("rate")
+    protocol = attrs.get("protocol", "")
+    if rate is None or (isinstance(rate, float) and math.isnan(rate)):
+        rate = 0.0
+    return {
+        "set": attrs.get("set", attrs.get("set_name", "")),
+        "protocol": protocol,
+        "rate": float(rate) if protocol != "quasistatic" else 0.0,
+        "seed": int(attrs.get("seed", -1)),
+        "N": int(params.get("N", attrs.get("N", -1))),
+        # the packing fraction tells the frictionless entries of SI Fig. 6 apart
+        "phi": float(params.get("phi", math.nan)),
+    }
+
+
+def run_analysis(attrs: dict, path: str | Path = "run", mu: float | None = None,
+                 rattler_rule: str | None = None, pseudo_mu: float | str | None = None,
+                 contact_gap: float | None = None, pseudo_rule: str | None = None,
+                 progress: bool = False, total: int | None = None, **settings
+                 ) -> tuple[FrameAnalysis, dict, str]:
+    """The analysis of a run's frames, the identity columns of its rows, and its row key.
+
+    ``mu`` defaults to the run's parameter set, ``rattler_rule`` to the SI's rule for the
+    run's protocol (:func:`jamflow.analysis.rattlers.default_rattler_rule`); the run's shear rate
+    sets the streaming profile of the kinetic stress. ``settings`` are the other fields of
+    :class:`~jamflow.analysis.frame.AnalysisParams` (``epsilon``, ``contacts``, ``k``, ...);
+    ``pseudo_mu`` selects the pseudo-frictional analysis, with its contacts by gap
+    ``contact_gap`` and its force solution ``pseudo_rule`` (both only there). The key names
+    every setting: it is
+    under this name that a thinned frame keeps its row (:func:`thinned_rows`), which
+    ``FrameAnalysis.run`` takes in place of a network.
+    """
+    params = attrs.get("params", {}) or {}
+    if mu is None:
+        if "mu" not in params:
+            raise KeyError(f"{path}: the run records no friction coefficient 'mu'; pass --mu")
+        mu = float(params["mu"])
+    identity = run_identity(attrs)
+    if rattler_rule is None:
+        rattler_rule = default_rattler_rule(identity["protocol"], identity["rate"])
+    ana_params = AnalysisParams(mu=mu, rattler_rule=rattler_rule, shear_rate=identity["rate"],
+                                **settings)
+    identity.update({"mu": mu, "epsilon": ana_params.resolved_epsilon,
+                     "analysis_mode": STANDARD_MODE, "pseudo_mu": math.nan})
+    analysis = FrameAnalysis(ana_params, progress=progress, total=total)
+    extra = {}
+    if pseudo_mu is not None:
+        analysis = _pseudo_analysis(path, ana_params, pseudo_mu, settings.get("epsilon"),
+                                    contact_gap, pseudo_rule, progress, total)
+        identity.update({"epsilon": PSEUDO_EPSILON, "analysis_mode": PSEUDO_MODE,
+                         "pseudo_mu": analysis.pseudo_mu})
+        extra = {"contact_gap": analysis.contact_gap, "pseudo_rule": analysis.rule}
+    elif contact_gap is not None or pseudo_rule is not None:
+        raise ValueError("--contact-gap and --pseudo-rule apply to the pseudo-frictional "
+                         "analysis only (add --pseudo-frictional)")
+    key = json.dumps({**ana_params.as_dict(), "analysis_mode": identity["analysis_mode"],
+                      "pseudo_mu": identity["pseudo_mu"], **extra}, sort_keys=True)
+    return analysis, identity, key
+
+
+def frame_meta(fr, identity: dict, q: int, attrs: dict) -> dict:
+    """The identity, frame and relaxation columns that open a frame's row (``attrs``: the
+    run's attributes)."""
+    meta = dict(identity)
+    meta["frame"] = int(getattr(fr, "index", q))
+    meta["strain"] = float(fr.strain)
+    fmeta = getattr(fr, "meta", {}) or {}
+    meta["converged"] = bool(fmeta.get("converged", True))
+    meta["relax_steps"] = int(fmeta.get("relax_steps", 0))
+    meta.update(relaxation_columns(fmeta, fr.arrays, attrs.get("params", {}) or {}))
+    return meta
+
+
+def frame_network(fr):
+    """The network a frame's row is computed from: one function for the kept frames of
+    :func:`analyze_run` and the thinned frames of :func:`thinned_rows`, so both give the same
+    row."""
+    net = fr.network
+    net.meta.setdefault("origin", tuple(fr.origin))  # ylo of the streaming profile
+    return net
+
+
+def thinned_rows(frame, attrs: dict, variants: list[dict]) -> dict[str, dict]:
+    """The analysis columns of ``frame`` (a :class:`~jamflow.io.runfile.Frame`) for each variant
+    (keyword arguments of :func:`run_analysis`), by row key: what a frame whose contacts are
+    thinned away keeps, computed exactly as :func:`analyze_run` computes rows."""
+    network = frame_network(frame)
+    rows = {}
+    for kw in variants:
+        analysis, identity, key = run_analysis(attrs, **kw)
+        meta = frame_meta(frame, identity, frame.index, attrs)
+        full = analysis.single_frame(meta, network)
+        rows[key] = {c: v for c, v in full.items() if c not in meta}
+    return rows
+
+
+def relaxation_columns(fmeta: dict, arrays: dict, params: dict) -> dict:
+    """``force_balanced fmax_contacts tmax_contacts relax_time`` of a frame.
+
+    Run files written before the force-balance check lack them: the residuals are then
+    recomputed from the stored contacts (:mod:`jamflow.io.forcebalance`) against the run's
+    ``qs_tol``, and the relaxation time is relax_steps x the model's dt (the only relaxation
+    dt there was).
+    """
+    if "fmax_contacts" in fmeta:
+        out = {key: fmeta[key] for key in ("fmax_contacts", "tmax_contacts", "force_balanced")}
+    else:
+        out = balance_meta(arrays, float(params.get("qs_tol", 1e-9)),
+                           float(params.get("qs_tol_rel", QS_TOL_REL)))
+        out.pop("fscale_contacts")
+    out["force_balanced"] = bool(out["force_balanced"])
+    out["relax_time"] = float(fmeta.get("relax_time", int(fmeta.get("relax_steps", 0))
+                                        * float(params.get("dt", 0.0))))
+    return out
+
+
+def analyze_run(
+    path: str | Path,
+    mu: float | None = None,
+    epsilon: float | None = None,
+    weak_as_sliding: bool = False,
+    contacts: str = "geometric",
+    k: int | None = None,
+    l: int | None = None,
+    rattler_rule: str | None = None,
+    labels: dict | None = None,
+    progress: bool = False,
+    pseudo_mu: float | None = None,
+    contact_gap: float | None = None,
+    pseudo_rule: str | None = None,
+) -> pd.DataFrame:
+    """Per-frame table of a run. ``mu`` defaults to the run's parameter set, ``rattler_rule``
+    to the SI's rule for the run's protocol
+    (:func:`jamflow.analysis.rattlers.default_rattler_rule`). The run's shear rate sets the
+    streaming profile of the kinetic stress.
+
+    ``pseudo_mu`` (inf or > 0) runs the pseudo-frictional analysis of a frictionless run
+    instead (:mod:`jamflow.analysis.pseudofrictional`, SI Fig. 6c-d), with contacts by gap
+    ``contact_gap`` (delta in units of the small diameter; None: the stored contacts) and the
+    force solution ``pseudo_rule`` (default ``least_friction``). Every row says which analysis
+    made it: ``analysis_mode`` ("standard" or "pseudo_frictional") and ``pseudo_mu`` (NaN for
+    standard rows).
+
+    A frame thinned by ``store_every`` contributes the row it recorded for these settings; a
+    frame that recorded none is an error that names the settings it has.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"no run file {path}")
+    with open_run(path) as run:
+        attrs = dict(run.attrs)
+        analysis, identity, key = run_analysis(
+            attrs, path, mu=mu, pseudo_mu=pseudo_mu, contact_gap=contact_gap,
+            pseudo_rule=pseudo_rule, progress=progress,
+            total=len(run), epsilon=epsilon, weak_as_sliding=weak_as_sliding,
+            contacts=contacts, k=k, l=l, rattler_rule=rattler_rule)
+        identity.update(labels or {})
+
+        def frames():
+            for q in range(len(run)):
+                fr = run.frame(q)
+                meta = frame_meta(fr, identity, q, attrs)
+                if getattr(fr, "kept", True):
+                    yield meta, frame_network(fr)
+                elif key in fr.rows:
+                    yield meta, fr.rows[key]
+                else:
+                    have = "; ".join(fr.rows) or "none"
+                    raise ValueError(
+                        f"{path}: frame {fr.index} was thinned (store_every) and recorded no "
+                        f"row for the settings {key}; it has: {have}. Add the variant to the "
+                        "campaign entry (the simulation then reruns) or analyse with those "
+                        "settings")
+
+        table = analysis.run(frames())
+    return table
+
+
+def _pseudo_analysis(path, ana_params, pseudo_mu, epsilon, contact_gap, rule, progress, total):
+    """The pseudo-frictional FrameAnalysis of a frictionless run."""
+    if ana_params.mu != 0:
+        raise ValueError(f"{path}: the pseudo-frictional analysis is for frictionless runs "
+                         f"(mu = 0); this one has mu = {ana_params.mu:g}")
+    if epsilon is not None:
+        raise ValueError("--epsilon does not apply to the pseudo-frictional analysis: its "
+                         "mobilized contacts come from the force solution")
+    if contact_gap is not None and ana_params.contacts != "geometric":
+        raise ValueError(f"--contact-gap replaces the contact list; it does not combine with "
+                         f"--contacts {ana_params.contacts}")
+    return PseudoFrictionalAnalysis(ana_params, pseudo_mu, progress=progress, total=total,
+                                    contact_gap=contact_gap,
+                                    rule=DEFAULT_PSEUDO_RULE if rule is None else rule)
