@@ -21,10 +21,12 @@ campaign: setup
 
 # The test suite and the linter.
 test: setup
-	PATH="$(abspath $(VENV))/bin:$$PATH" $(VENV)/bin/ruff check src tests benchmarks
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(VENV)/bin/ruff check src tests benchmarks docs/conf.py docs/_ext
 	PATH="$(abspath $(VENV))/bin:$$PATH" $(PY) -m pytest -q -n $(CORES) --dist loadfile
 
-# The documentation site (Sphinx + MyST) into docs/_build/html; any warning is an error.
+# The documentation site (Sphinx + MyST) into docs/_build/html; any warning is an error. It runs
+# the tutorials' code cells (MyST-NB), and reads the built pages back for broken internal links
+# and images and for tutorials that show no output or figure (docs/_ext/jamflow_docs.py).
 docs: setup
 	$(VENV)/bin/sphinx-build -W --keep-going -q -b html docs docs/_build/html
 

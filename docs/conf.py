@@ -2,12 +2,28 @@
 
 Sphinx, because the docstrings are written in reStructuredText with Sphinx's roles
 (``:mod:``, ``:func:``, ``:data:``) and autodoc renders them in place; MyST, because every
-narrative page (and the README it came from) is Markdown.
+narrative page (and the README it came from) is Markdown. The tutorials are MyST notebooks
+(``{code-cell}`` blocks): MyST-NB runs them at every build and shows what their code prints
+and draws; a cell that fails fails the build.
 """
 
 from __future__ import annotations
 
+import os
+import sys
+from pathlib import Path
+
 import jamflow
+
+# docs/_ext: this site's Sphinx extension (jamflow_docs) and the tutorials' IPython extension
+# (tutorial_cells), which the notebook kernels import, so it goes on their PYTHONPATH too.
+# Their shell cells call jamflow, snakemake and lmp: the bin/ of the Python running Sphinx
+# (.venv/bin under `make docs`) comes first on the PATH they inherit.
+EXT = Path(__file__).resolve().parent / "_ext"
+sys.path.insert(0, str(EXT))
+os.environ["PYTHONPATH"] = os.pathsep.join(
+    p for p in (str(EXT), os.environ.get("PYTHONPATH")) if p)
+os.environ["PATH"] = os.pathsep.join((str(Path(sys.executable).parent), os.environ["PATH"]))
 
 project = "jamflow"
 author = "the jamflow developers"
@@ -15,16 +31,29 @@ release = jamflow.__version__
 version = release
 
 extensions = [
-    "myst_parser",
+    "myst_nb",  # MyST-NB: myst_parser, plus executing the tutorials' code cells
     "sphinx.ext.autodoc",
     "sphinx.ext.napoleon",
     "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
+    "jamflow_docs",  # %%bash cells shown as bash; the built pages' links and outputs checked
 ]
-source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
+source_suffix = {".rst": "restructuredtext"}  # .md: MyST-NB's parser, notebook or not
 exclude_patterns = ["_build"]
 myst_enable_extensions = ["dollarmath", "colon_fence", "deflist"]
 myst_heading_anchors = 3
+
+# The tutorials run at every build, each in a fresh temporary directory, and any error (a
+# failed assert, a command with a non-zero exit status) is an error of the build. A page is a
+# notebook only if its front matter names a kernel; every other page stays plain MyST.
+nb_execution_mode = "force"
+nb_execution_in_temp = True
+nb_execution_timeout = 600  # seconds per cell
+nb_execution_raise_on_error = True
+nb_execution_show_tb = True
+nb_merge_streams = True
+# every tutorial must show what its code printed and at least one figure it drew
+jamflow_pages_with_outputs = ["tutorials/*.html", "!tutorials/index.html"]
 
 autodoc_member_order = "bysource"
 autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}
@@ -42,6 +71,8 @@ nitpick_ignore_regex = [("py:class", r"(?!jamflow\.).*")]
 
 html_theme = "furo"
 html_title = f"jamflow {release}"
+html_static_path = ["_static"]
+html_css_files = ["jamflow.css"]
 
 
 # ``{jamflow-help} simulate`` renders ``jamflow simulate --help`` as it is today, so the

@@ -8,6 +8,7 @@ copy contradicting the second).
 from __future__ import annotations
 
 import re
+import sys
 from collections import Counter
 from pathlib import Path
 
@@ -77,3 +78,75 @@ def test_page_says_each_thing_once(page):
     text = page.read_text()
     assert repeated_paragraphs(text) == [], f"{page.name} repeats a paragraph"
     assert repeated_bullet_headings(text) == [], f"{page.name} repeats a bullet heading"
+
+
+# -- The built site: links, images and the tutorials' outputs --------------------------------
+#
+# ``make docs`` reads every page of the build back when it finishes (docs/_ext/jamflow_docs.py)
+# and warns, an error under -W, on an internal link or image that does not resolve and on a
+# tutorial that shows no output or figure. CI runs ``make docs`` after ``make test``, so the
+# check itself is tested here on a made-up site, and a build under docs/_build/html, if there
+# is one, is crawled again.
+
+sys.path.insert(0, str(ROOT / "docs" / "_ext"))
+import jamflow_docs  # noqa: E402  (docs/_ext is not a package)
+
+BUILT = ROOT / "docs" / "_build" / "html"
+
+
+def _site(tmp_path: Path, pages: dict[str, str]) -> Path:
+    for name, body in pages.items():
+        path = tmp_path / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(body if not name.endswith(".html") else f"<html><body>{body}</body></html>")
+    return tmp_path
+
+
+def test_the_crawl_finds_broken_links_anchors_and_images(tmp_path):
+    site = _site(tmp_path, {
+        "index.html": '<a href="guide/">guide</a> <a href="a.html#here">a</a>'
+                      ' <a href="https://example.org/x.html">out</a> <a href="#top">top</a>'
+                      ' <a href="mailto:x@example.org">mail</a> <img src="_images/f.png">'
+                      ' <h1 id="top">T</h1>',
+        "guide/index.html": '<a href="../a.html">a</a> <a href="../index.html#top">top</a>',
+        "a.html": '<section id="here"></section><a href="b.html">b</a>'
+                  ' <a href="index.html#gone">gone</a> <img src="_images/missing.png">'
+                  ' <link rel="stylesheet" href="_static/x.css"> <a href="../../etc/passwd">up</a>',
+        "_images/f.png": "png",
+    })
+    problems = jamflow_docs.broken_links(site)
+    assert problems == [
+        "a.html: a.href b.html (no such file)",
+        "a.html: a.href index.html#gone (no id 'gone')",
+        "a.html: img.src _images/missing.png (no such file)",
+        "a.html: link.href _static/x.css (no such file)",
+        "a.html: a.href ../../etc/passwd (outside the build)",
+    ]
+
+
+def test_the_crawl_finds_tutorials_without_outputs_or_figures(tmp_path):
+    out = '<div class="cell_output docutils container"><pre>4 0 1</pre></div>'
+    fig = ('<div class="cell_output docutils container"><div><img src="../_images/a.png">'
+           '</div></div>')
+    site = _site(tmp_path, {
+        "tutorials/index.html": "no cells",
+        "tutorials/shown.html": out + fig,
+        "tutorials/text-only.html": out + '<img src="../_images/a.png">',  # not an output
+        "tutorials/none.html": '<div class="cell_input"><pre>x = 1</pre></div>',
+        "_images/a.png": "png",
+    })
+    patterns = ["tutorials/*.html", "!tutorials/index.html", "!nowhere/*.html", "recipes/*.html"]
+    assert jamflow_docs.missing_outputs(site, patterns) == [
+        "recipes/*.html: no page",
+        "tutorials/none.html: shows no output of its code",
+        "tutorials/text-only.html: shows no figure drawn by its code",
+    ]
+    assert jamflow_docs.broken_links(site) == []
+
+
+@pytest.mark.skipif(not (BUILT / "index.html").is_file(), reason="no docs/_build/html (make docs)")
+def test_the_built_site_has_no_broken_link():
+    assert jamflow_docs.broken_links(BUILT) == []
+    assert jamflow_docs.missing_outputs(
+        BUILT, ["tutorials/*.html", "!tutorials/index.html"]) == []
+
