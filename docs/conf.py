@@ -9,6 +9,7 @@ and draws; a cell that fails fails the build.
 
 from __future__ import annotations
 
+import logging
 import os
 import sys
 from pathlib import Path
@@ -54,6 +55,8 @@ nb_execution_show_tb = True
 nb_merge_streams = True
 # every tutorial must show what its code printed and at least one figure it drew
 jamflow_pages_with_outputs = ["tutorials/*.html", "!tutorials/index.html"]
+# nbclient says "Executing notebook with kernel" at INFO, even under -q
+logging.getLogger("traitlets").setLevel(logging.WARNING)
 
 autodoc_member_order = "bysource"
 autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}

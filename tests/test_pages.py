@@ -150,3 +150,34 @@ def test_the_built_site_has_no_broken_link():
     assert jamflow_docs.missing_outputs(
         BUILT, ["tutorials/*.html", "!tutorials/index.html"]) == []
 
+
+# -- Code that fits the page ------------------------------------------------------------------
+
+#: Pages whose code blocks must fit the page: furo's column holds 88 characters of code at a
+#: desktop width (1280 px, measured in Chromium: an 89-character line fits, 91 scroll).
+FITTING_PAGES = [ROOT / "docs" / "getting-started.md",
+                 *sorted((ROOT / "docs" / "tutorials").glob("*.md"))]
+CODE_WIDTH = 88
+
+
+def long_code_lines(text: str, width: int = CODE_WIDTH) -> list[str]:
+    """Lines of the page's fenced blocks longer than ``width`` characters."""
+    out, fenced = [], False
+    for line in text.splitlines():
+        if line.lstrip().startswith(("```", "~~~")):
+            fenced = not fenced
+        elif fenced and len(line) > width:
+            out.append(line)
+    return out
+
+
+def test_the_width_check_finds_long_lines():
+    page = "text " * 40 + "\n```bash\nshort\n" + "x" * 89 + "\n```\n"
+    assert long_code_lines(page) == ["x" * 89]
+
+
+@pytest.mark.parametrize("page", FITTING_PAGES, ids=[p.name for p in FITTING_PAGES])
+def test_code_fits_the_page(page):
+    assert long_code_lines(page.read_text()) == [], (
+        f"{page.name}: code lines over {CODE_WIDTH} characters scroll sideways; wrap them "
+        "(a shell command with \\, LAMMPS input with &)")
