@@ -44,6 +44,74 @@ html_theme = "furo"
 html_title = f"jamflow {release}"
 
 
+def _documented_class():
+    """The class whose members autodoc is filtering: the ``autodoc-skip-member`` event does
+    not pass it, so it is read from the caller's frame (Sphinx 9's member finder holds it as
+    ``props``); None if not found, and then nothing is skipped."""
+    import inspect
+
+    frame = inspect.currentframe()
+    for _ in range(12):
+        frame = frame.f_back if frame is not None else None
+        if frame is None:
+            return None
+        props = frame.f_locals.get("props")
+        obj = getattr(props, "_obj", None)
+        if inspect.isclass(obj):
+            return obj
+    return None
+
+
+def _public_signature(app, what, name, obj, options, signature, return_annotation):
+    """Leave a class's private fields (``PebbleGameResult._region``) out of its signature and
+    out of the types autodoc adds to its description; a dataclass whose docstring has an
+    ``Attributes`` section gets no extra "Parameters" list of its fields' types (the
+    attributes are described, with their types, once)."""
+    import dataclasses
+    import inspect
+
+    if what != "class":
+        return None
+    if signature is None:
+        return None
+    annotations = app.env.temp_data.get("annotations", {}).get(name, {})
+    if dataclasses.is_dataclass(obj) and "\nAttributes\n" in (obj.__doc__ or ""):
+        annotations.clear()
+    for key in [k for k in annotations if k.startswith("_")]:
+        del annotations[key]
+    if "_" not in signature:
+        return None
+    try:
+        sig = inspect.signature(obj)
+    except (TypeError, ValueError):
+        return None
+    params = [p.replace(annotation=inspect.Parameter.empty)
+              for p in sig.parameters.values() if not p.name.startswith("_")]
+    return str(sig.replace(parameters=params, return_annotation=inspect.Signature.empty)), \
+        return_annotation
+
+
+def _skip_field_stub(app, what, name, obj, skip, options):
+    """No empty entry per dataclass field: the class's ``Attributes`` section describes them
+    (as ``:ivar:``); a field with a ``#:`` comment of its own is still documented."""
+    import dataclasses
+
+    cls = _documented_class()
+    if skip or what != "class" or not dataclasses.is_dataclass(cls):
+        return None
+    if name not in {f.name for f in dataclasses.fields(cls)}:
+        return None
+    from sphinx.pycode import ModuleAnalyzer
+
+    try:
+        attr_docs = ModuleAnalyzer.for_module(cls.__module__).find_attr_docs()
+    except Exception:  # noqa: BLE001 - no source: nothing documented by comments
+        attr_docs = {}
+    if (cls.__qualname__, name) in attr_docs:
+        return None
+    return True
+
+
 # ``{jamflow-help} simulate`` renders ``jamflow simulate --help`` as it is today, so the
 # command reference cannot drift from the parser.
 def setup(app):
@@ -70,4 +138,6 @@ def setup(app):
             return [nodes.literal_block(text, text)]
 
     app.add_directive("jamflow-help", JamflowHelp)
+    app.connect("autodoc-process-signature", _public_signature, priority=600)
+    app.connect("autodoc-skip-member", _skip_field_stub)
     return {"parallel_read_safe": True}

@@ -71,14 +71,18 @@ class AnalysisParams:
     weak_as_sliding : bool
         Also count contacts with ``|f_n| < weak_threshold`` as sliding (SI section V.B).
     weak_threshold : float
+        Normal force (ε/σ) below which a contact is weak, 1e-7 by default.
     contacts : {"geometric", "force", "gap"}
         Which contacts count for rattlers, Z and the graph: every touching pair, only those
         with ``|f| >= finite_force``, or every pair of a network built by
         :meth:`~jamflow.io.network.ContactNetwork.with_gap_contacts` (contacts by gap).
     finite_force : float
         Threshold of a finite (force-bearing) contact, 1e-7 in the SI.
-    k, l : int or None
-        Pebble game; ``None`` picks (3, 2) with friction and (2, 2) without.
+    k : int or None
+        Pebbles per vertex of the game; ``None`` (with ``l``) picks 3 with friction and 2
+        without.
+    l : int or None
+        Trivial motions of the game, ``l <= k``; ``None`` (with ``k``) picks 2.
     rattler_rule : {"angle", "one_contact"}
         Rattler removal with friction (:mod:`jamflow.analysis.rattlers`): the SI uses ``angle`` for
         quasi-static (force-balanced) frames and ``one_contact`` for finite-rate ones; see
@@ -87,6 +91,12 @@ class AnalysisParams:
         Lees-Edwards shear rate of the frames (0 at rest): the kinetic stress is taken relative
         to its streaming profile (:func:`jamflow.analysis.stress.stress_tensor`). A property of the
         run, not a choice of the analysis.
+
+    Raises
+    ------
+    ValueError
+        If a setting is out of range: ``mu`` negative or not finite, ``epsilon`` negative, an
+        unknown ``contacts`` or ``rattler_rule``, only one of ``k`` and ``l``, or ``l > k``.
     """
 
     mu: float
@@ -149,6 +159,7 @@ class FrameResult:
     row : dict
         The per-frame numbers (see ``ROW_COLUMNS``).
     rattler : (N,) bool
+        Particle removed as a rattler (recursively).
     counted : (C,) bool
         Contacts that count (geometric or force-bearing).
     kept : (C,) bool
@@ -201,12 +212,54 @@ def _lap(timings: dict | None, stage: str, t0: float) -> float:
 
 def analyze_frame(network: ContactNetwork, params: AnalysisParams,
                   timings: dict | None = None) -> FrameResult:
-    """Run the rigidity analysis of one frame. See the module docstring for the steps.
+    """Run the rigidity analysis of one frame: rattlers, mobilized contacts, the pebble game,
+    rigid clusters, percolation and stress (the steps of the module docstring).
 
     Every stage runs in one locality order of the frame (``jamflow.analysis._frame_passes``:
     particles along a path through space, contacts by their lower end); the per-particle and
-    per-contact results are mapped back to the network's numbering. ``timings``, a dict,
-    receives the CPU seconds of each stage (``benchmarks/bench_frame.py``).
+    per-contact results are mapped back to the network's numbering.
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame: N disks, C contacts with their forces (ε/σ), in a sheared periodic box.
+    params : AnalysisParams
+        Friction coefficient and the choices of the analysis.
+    timings : dict, optional
+        If given, receives the CPU seconds of each stage, added to what it holds
+        (``benchmarks/bench_frame.py``).
+
+    Returns
+    -------
+    FrameResult
+        The table row (``row``, columns ``ROW_COLUMNS``) and the per-particle and per-contact
+        arrays behind it.
+
+    Raises
+    ------
+    ValueError
+        If a position is not finite, or ``params.contacts == "gap"`` and the network was not
+        built by :meth:`~jamflow.io.network.ContactNetwork.with_gap_contacts`.
+
+    Examples
+    --------
+    An intact triangular lattice (Z = 6) with friction is one rigid, percolating cluster;
+    diluted to half its bonds it loses most particles as rattlers and is floppy:
+
+    >>> from jamflow.analysis.synthetic import lattice_network
+    >>> res = analyze_frame(lattice_network(6, 6), AnalysisParams(mu=1.0))
+    >>> res.row["Z"], res.row["n_clusters"], res.row["percolating"], res.row["P_inf"]
+    (6.0, 1, True, 1.0)
+    >>> res = analyze_frame(lattice_network(6, 6, keep=0.5, rng=1), AnalysisParams(mu=1.0))
+    >>> res.row["n_rattlers"], res.row["n_floppy"], res.row["percolating"]
+    (29, 5, False)
+
+    Contacts at the Coulomb limit (``|f_t| = mu |f_n|``) are mobilized, one constraint each:
+
+    >>> net = lattice_network(6, 6, tangential_ratio=1.0)
+    >>> res = analyze_frame(net, AnalysisParams(mu=1.0))
+    >>> res.row["n_m"], res.row["Z_mu"], int(res.mobilized.sum())
+    (3.0, 3.0, 108)
     """
     t = time.process_time() if timings is not None else 0.0
     n = network.n_particles
@@ -386,6 +439,17 @@ def quasistatic_rigidity(row: dict) -> dict:
     A quasi-static state without finite forces is unjammed (SI Fig. 5a); the rigid cluster
     the pebble game finds in the overlaps its relaxation left at the balance tolerance is no
     rigidity (SI section V). ``largest_cluster_*`` and ``spans_*`` keep the game's cluster.
+
+    Parameters
+    ----------
+    row : dict
+        A row of :func:`analyze_frame` (needs ``pressure`` and ``n_nonrattlers``).
+
+    Returns
+    -------
+    dict
+        The columns to overwrite: empty for a jammed frame, else ``percolating``, ``P_inf``
+        and ``P_inf_nr``.
     """
     if row["pressure"] >= JAMMED_PRESSURE:
         return {}
@@ -396,14 +460,31 @@ def quasistatic_rigidity(row: dict) -> dict:
 class FrameAnalysis:
     """Analyse a sequence of frames, one table row each (MDAnalysis ``AnalysisBase`` pattern).
 
-    >>> ana = FrameAnalysis(AnalysisParams(mu=1.0))          # doctest: +SKIP
-    >>> table = ana.run((meta, network) for meta, network in frames)   # doctest: +SKIP
-
     ``run`` takes an iterable of ``(meta, network)`` pairs; ``meta`` is a dict of frame
     identifiers (strain, frame index, convergence flags...) copied into the row ahead of the
     analysis numbers. In place of a network a pair may carry a dict: the analysis columns
     recorded for a frame whose contacts were thinned away (``store_every``), taken as they
     are. Subclasses may extend :meth:`single_frame` to add columns.
+
+    Parameters
+    ----------
+    params : AnalysisParams
+        The settings of every frame's analysis.
+    progress : bool
+        Show a tqdm progress bar.
+    total : int, optional
+        Number of frames, for the progress bar.
+
+    Examples
+    --------
+    >>> from jamflow.analysis.synthetic import lattice_network
+    >>> frames = (({"seed": s}, lattice_network(6, 6, keep=0.6, rng=s)) for s in range(3))
+    >>> table = FrameAnalysis(AnalysisParams(mu=1.0)).run(frames)
+    >>> table[["seed", "n_rattlers", "percolating", "P_inf"]]
+       seed  n_rattlers  percolating     P_inf
+    0     0           9         True  0.750000
+    1     1           6         True  0.833333
+    2     2           1         True  0.972222
     """
 
     def __init__(self, params: AnalysisParams, progress: bool = False, total: int | None = None):
@@ -415,6 +496,22 @@ class FrameAnalysis:
         self.rows: list[dict] = []
 
     def single_frame(self, meta: dict, network: ContactNetwork) -> dict:
+        """The row of one frame: ``meta``, then
+        :func:`~jamflow.analysis.frame.analyze_frame`'s row.
+
+        Parameters
+        ----------
+        meta : dict
+            Frame identifiers, copied into the row first; ``meta["protocol"] ==
+            "quasistatic"`` applies :func:`~jamflow.analysis.frame.quasistatic_rigidity`.
+        network : ContactNetwork
+            The frame.
+
+        Returns
+        -------
+        dict
+            The table row.
+        """
         result = analyze_frame(network, self.params)
         row = dict(meta)
         row.update(result.row)
@@ -428,6 +525,19 @@ class FrameAnalysis:
         self.results = pd.DataFrame(self.rows)
 
     def run(self, frames: Iterable[tuple[dict, ContactNetwork]]):
+        """Analyse every frame and collect the rows.
+
+        Parameters
+        ----------
+        frames : iterable of (dict, ContactNetwork or dict)
+            ``(meta, network)`` pairs; a dict in place of the network is a thinned frame's
+            recorded row.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per frame, in order (also kept as ``self.results``).
+        """
         self.prepare()
         iterator = frames
         if self.progress:

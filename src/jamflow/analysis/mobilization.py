@@ -20,13 +20,34 @@ DEFAULT_EPSILON = {1.0: 1e-12, 0.1: 1e-8}
 
 
 def default_epsilon(mu: float) -> float:
-    """The SI's epsilon for ``mu`` (1e-12 for mu >= 1, 1e-8 below)."""
+    """The SI's epsilon for ``mu`` (1e-12 for mu >= 1, 1e-8 below).
+
+    Parameters
+    ----------
+    mu : float
+        Friction coefficient.
+
+    Returns
+    -------
+    float
+        The mobilization threshold of :func:`mobilized_contacts`.
+    """
     return DEFAULT_EPSILON.get(float(mu), 1e-12 if mu >= 1.0 else 1e-8)
 
 
 def force_ratio(network: ContactNetwork) -> np.ndarray:
-    """``|f_t| / |f_n|`` per contact, (C,); ``inf`` where ``f_n = 0 < |f_t|``, 0 where both
-    vanish."""
+    """``|f_t| / |f_n|`` per contact; ``inf`` where ``f_n = 0 < |f_t|``, 0 where both vanish.
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame, with its contact forces.
+
+    Returns
+    -------
+    (C,) float
+        The force ratio of each contact.
+    """
     ft = network.ft_magnitude
     fn = np.abs(network.fn)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -41,7 +62,32 @@ def mobilized_contacts(
     weak_as_sliding: bool = False,
     weak_threshold: float = FINITE_FORCE,
 ) -> np.ndarray:
-    """Which contacts are mobilized, (C,) bool. For mu = 0 no contact is (frictionless)."""
+    """Which contacts are mobilized: ``|f_t| / |f_n| > mu - epsilon``. For mu = 0 no contact
+    is (frictionless).
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame, with its contact forces (ε/σ).
+    mu : float
+        Friction coefficient, ``>= 0``.
+    epsilon : float
+        Mobilization threshold, ``>= 0`` (:func:`default_epsilon`).
+    weak_as_sliding : bool
+        Also count contacts with ``|f_n| < weak_threshold`` as mobilized (SI section V.B).
+    weak_threshold : float
+        Normal force (ε/σ) below which a contact is weak.
+
+    Returns
+    -------
+    (C,) bool
+        Mobilized contacts.
+
+    Raises
+    ------
+    ValueError
+        If ``mu`` or ``epsilon`` is negative.
+    """
     if mu < 0:
         raise ValueError(f"friction coefficient mu must be >= 0, got {mu}")
     if epsilon < 0:

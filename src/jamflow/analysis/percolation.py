@@ -106,7 +106,17 @@ def _windings_local(n, ci, cj, sx, sy, label, n_clusters, only=-1):
 
 @dataclass(frozen=True)
 class ClusterPercolation:
-    """Per-cluster spanning flags, each (C,) bool: wraps along a, along b, and in both."""
+    """Per-cluster spanning flags of :func:`cluster_percolation`, for its C clusters.
+
+    Attributes
+    ----------
+    spans_x : (C,) bool
+        The cluster winds around the box along its first box vector ``a``.
+    spans_y : (C,) bool
+        The cluster winds around the box along the second box vector ``b``.
+    spans_both : (C,) bool
+        The windings of the cluster have rank 2: it percolates in both directions.
+    """
 
     spans_x: np.ndarray
     spans_y: np.ndarray
@@ -120,13 +130,22 @@ def cluster_percolation(n, ci, cj, shift, label, n_clusters) -> ClusterPercolati
     ----------
     n : int
         Number of particles.
-    ci, cj : (C,) int
-        Contacts; only those whose two ends carry the same label >= 0 are walked.
+    ci : (C,) int
+        First particle of each contact; only contacts whose two ends carry the same label
+        >= 0 are walked.
+    cj : (C,) int
+        Second particle of each contact.
     shift : (C, 2) int
         Image of ``cj`` that touches ``ci``, in box vectors.
     label : (n,) int
         Cluster label of each particle, -1 for none.
     n_clusters : int
+        Number of clusters; labels are ``0 .. n_clusters - 1``.
+
+    Returns
+    -------
+    ClusterPercolation
+        The spanning flags of each cluster.
     """
     shift = np.asarray(shift, dtype=np.int64).reshape(-1, 2)
     sx, sy, both = _windings_local(

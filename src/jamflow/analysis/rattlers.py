@@ -29,7 +29,20 @@ RATTLER_RULES = ("angle", "one_contact")
 
 def default_rattler_rule(protocol: str, rate: float = 0.0) -> str:
     """The SI's rule for a run: ``one_contact`` for frames sheared at a finite rate (a
-    ``finite_rate`` run, or an ingested one with a rate), ``angle`` for quasi-static ones."""
+    ``finite_rate`` run, or an ingested one with a rate), ``angle`` for quasi-static ones.
+
+    Parameters
+    ----------
+    protocol : str
+        The run's protocol: ``"quasistatic"``, ``"finite_rate"`` or another (ingested) one.
+    rate : float
+        Shear rate of the run (1/τ), used only for a protocol other than the two above.
+
+    Returns
+    -------
+    str
+        ``"angle"`` or ``"one_contact"``.
+    """
     if protocol == "finite_rate":
         return "one_contact"
     if protocol == "quasistatic":
@@ -38,13 +51,46 @@ def default_rattler_rule(protocol: str, rate: float = 0.0) -> str:
 
 
 def check_rattler_rule(rule: str) -> str:
+    """Validate a rattler rule.
+
+    Parameters
+    ----------
+    rule : str
+        One of :data:`RATTLER_RULES`.
+
+    Returns
+    -------
+    str
+        ``rule`` unchanged.
+
+    Raises
+    ------
+    ValueError
+        If ``rule`` is not one of :data:`RATTLER_RULES`.
+    """
     if rule not in RATTLER_RULES:
         raise ValueError(f"rattler_rule must be one of {RATTLER_RULES}, got {rule!r}")
     return rule
 
 
 def min_contact_angle(mu: float) -> float:
-    """theta_min(mu) = pi - 2 atan(mu): the smallest angle between two contacts that can balance."""
+    """theta_min(mu) = pi - 2 atan(mu): the smallest angle between two contacts that can balance.
+
+    Parameters
+    ----------
+    mu : float
+        Friction coefficient, ``>= 0``.
+
+    Returns
+    -------
+    float
+        The angle in radians, in ``(0, pi]``.
+
+    Raises
+    ------
+    ValueError
+        If ``mu < 0``.
+    """
     if mu < 0:
         raise ValueError(f"friction coefficient mu must be >= 0, got {mu}")
     return float(np.pi - 2.0 * np.arctan(mu))
@@ -122,6 +168,7 @@ def find_rattlers(network: ContactNetwork, mu: float, counted: np.ndarray | None
     Parameters
     ----------
     network : ContactNetwork
+        The frame.
     mu : float
         Friction coefficient; ``mu = 0`` uses the frictionless rule (fewer than 3 contacts).
     counted : (C,) bool, optional
@@ -133,8 +180,14 @@ def find_rattlers(network: ContactNetwork, mu: float, counted: np.ndarray | None
     Returns
     -------
     rattler : (N,) bool
+        Particle removed as a rattler.
     kept : (C,) bool
         Counted contacts between two non-rattlers.
+
+    Raises
+    ------
+    ValueError
+        If ``mu < 0`` or ``rule`` is unknown.
     """
     if mu < 0:
         raise ValueError(f"friction coefficient mu must be >= 0, got {mu}")
@@ -158,9 +211,24 @@ def find_rattlers(network: ContactNetwork, mu: float, counted: np.ndarray | None
 
 
 def two_contact_angles(network: ContactNetwork, counted: np.ndarray | None = None):
-    """Particles with exactly two counted contacts: their contact angle and normal forces.
+    """Particles with exactly two counted contacts: their contact angle and normal forces
+    (the data of SI Fig. 1b).
 
-    Returns ``(particle (P,), theta (P,), fn (P, 2))`` -- the data of SI Fig. 1b.
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame.
+    counted : (C,) bool, optional
+        Which contacts count; default all.
+
+    Returns
+    -------
+    particle : (P,) int
+        The P particles with exactly two counted contacts.
+    theta : (P,) float
+        Angle between their two branch vectors, radians in ``[0, pi]``.
+    fn : (P, 2) float
+        Normal forces (ε/σ) of their two contacts.
     """
     if counted is None:
         counted = np.ones(network.n_contacts, dtype=bool)

@@ -25,7 +25,22 @@ from jamflow.io.network import ContactNetwork
 
 def streaming_velocity(positions: np.ndarray, shear_rate: float, ylo: float = 0.0
                        ) -> np.ndarray:
-    """The affine streaming velocity ``(gdot (y - ylo), 0)`` at ``positions`` (N, 2) -> (N, 2)."""
+    """The affine streaming velocity ``(gdot (y - ylo), 0)`` of Lees-Edwards shear.
+
+    Parameters
+    ----------
+    positions : (N, 2) float
+        Particle positions (σ).
+    shear_rate : float
+        Shear rate ``gdot`` (1/τ).
+    ylo : float
+        Lower y bound of the box (σ), where the streaming velocity is zero.
+
+    Returns
+    -------
+    (N, 2) float
+        The streaming velocity (σ/τ) at each position.
+    """
     positions = np.asarray(positions, dtype=float)
     u = np.zeros_like(positions)
     u[:, 0] = shear_rate * (positions[:, 1] - ylo)
@@ -34,10 +49,31 @@ def streaming_velocity(positions: np.ndarray, shear_rate: float, ylo: float = 0.
 
 def stress_tensor(network: ContactNetwork, kinetic: bool = True, shear_rate: float = 0.0,
                   ylo: float | None = None) -> np.ndarray:
-    """Stress tensor, (2, 2): ``[[sxx, sxy], [syx, syy]]`` in units of epsilon / sigma^2.
+    """Stress tensor ``[[sxx, sxy], [syx, syy]]``, compression positive (module docstring).
 
-    ``shear_rate``: the Lees-Edwards rate of the run, whose streaming profile the kinetic term
-    takes off (0 for a box at rest). ``ylo`` defaults to ``network.meta["origin"][1]`` (or 0).
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame, with its contact forces; masses and velocities for the kinetic term.
+    kinetic : bool
+        Add the kinetic term (if the network has masses and velocities).
+    shear_rate : float
+        The Lees-Edwards rate of the run (1/τ), whose streaming profile the kinetic term takes
+        off (0 for a box at rest).
+    ylo : float, optional
+        Lower y bound of the box (σ); default ``network.meta["origin"][1]``, or 0.
+
+    Returns
+    -------
+    (2, 2) float
+        The stress tensor in ε/σ².
+
+    Examples
+    --------
+    >>> from jamflow.analysis.synthetic import lattice_network
+    >>> net = lattice_network(6, 6)      # 108 bonds of length 1 at f_n = 1e-3, at rest
+    >>> round(pressure(stress_tensor(net)), 6)   # 108 * 1e-3 / (2 * area 31.18)
+    0.001732
     """
     area = network.box.area
     contact = -np.einsum("ca,cb->ab", network.branch, network.force_on_i) / area
@@ -48,9 +84,23 @@ def stress_tensor(network: ContactNetwork, kinetic: bool = True, shear_rate: flo
 
 def kinetic_stress(network: ContactNetwork, shear_rate: float = 0.0, ylo: float | None = None
                    ) -> np.ndarray:
-    """The kinetic term ``(1/V) sum_i m_i v_ia v_ib`` of :func:`stress_tensor`, (2, 2), with
-    peculiar velocities (the streaming profile at ``shear_rate`` taken off). Needs masses and
-    velocities."""
+    """The kinetic term ``(1/V) sum_i m_i v_ia v_ib`` of :func:`stress_tensor`, with
+    peculiar velocities (the streaming profile at ``shear_rate`` taken off).
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame; needs masses and velocities.
+    shear_rate : float
+        The Lees-Edwards rate of the run (1/τ).
+    ylo : float, optional
+        Lower y bound of the box (σ); default ``network.meta["origin"][1]``, or 0.
+
+    Returns
+    -------
+    (2, 2) float
+        The kinetic stress in ε/σ².
+    """
     v = network.velocities
     if shear_rate:
         if ylo is None:
@@ -68,5 +118,16 @@ def kinetic_stress(network: ContactNetwork, shear_rate: float = 0.0, ylo: float 
 
 
 def pressure(sigma: np.ndarray) -> float:
-    """P = (sxx + syy) / 2 in 2D."""
+    """P = (sxx + syy) / 2 in 2D.
+
+    Parameters
+    ----------
+    sigma : (2, 2) float
+        A stress tensor (ε/σ²).
+
+    Returns
+    -------
+    float
+        The pressure (ε/σ²).
+    """
     return float(0.5 * (sigma[0, 0] + sigma[1, 1]))

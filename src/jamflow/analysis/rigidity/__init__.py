@@ -37,7 +37,25 @@ __all__ = ["PebbleGameResult", "pebble_game", "pebble_game_local", "check_kl"]
 
 
 def check_kl(k: int, l: int) -> tuple[int, int]:
-    """Validate ``(k, l)``: integers with ``k >= 1`` and ``0 <= l < 2k`` (the matroidal range)."""
+    """Validate ``(k, l)``: integers with ``k >= 1`` and ``0 <= l < 2k`` (the matroidal range).
+
+    Parameters
+    ----------
+    k : int
+        Pebbles per vertex (degrees of freedom of a body: 2 for a point, 3 for a disk).
+    l : int
+        Trivial motions of the whole graph (2 translations on a torus, 3 in the open plane).
+
+    Returns
+    -------
+    tuple of int
+        ``(k, l)`` as Python ints.
+
+    Raises
+    ------
+    ValueError
+        If either is not an integer or ``(k, l)`` is outside ``k >= 1, 0 <= l < 2k``.
+    """
     if int(k) != k or int(l) != l:
         raise ValueError(f"(k, l) must be integers, got ({k!r}, {l!r})")
     k, l = int(k), int(l)
@@ -52,10 +70,18 @@ def check_kl(k: int, l: int) -> tuple[int, int]:
 class PebbleGameResult:
     """Outcome of :func:`pebble_game`. All arrays are read-only.
 
+    Not built by hand: :func:`pebble_game` returns it.
+
     Attributes
     ----------
-    k, l : int
-    n_vertices, n_edges : int
+    k : int
+        Pebbles per vertex of the game played.
+    l : int
+        Trivial motions of the game played.
+    n_vertices : int
+        Vertices of the graph (``n`` below).
+    n_edges : int
+        Edges of the graph (``E`` below), parallel edges counted each.
     independent : (E,) bool
         Edge was covered by a pebble when the edges were inserted in the given order. For the
         contracted game it is computed on first access, by replaying only the stressed edges in
@@ -64,7 +90,12 @@ class PebbleGameResult:
         Edge lies on a circuit of the (k, l)-sparsity matroid, i.e. in an over-constrained
         region: every redundant edge and every independent edge of the smallest tight block a
         redundant edge closes. Independent of insertion order.
-    n_independent, n_redundant, n_stressed : int
+    n_independent : int
+        Independent edges (the rank of the edge set in the sparsity matroid).
+    n_redundant : int
+        ``n_edges - n_independent``.
+    n_stressed : int
+        Edges with ``stressed`` set.
     n_free_pebbles : int
         ``k * n - n_independent``.
     n_floppy_modes : int
@@ -76,6 +107,7 @@ class PebbleGameResult:
     edge_cluster : (E,) int
         Label shared by both ends of an edge, or -1. Lower range only.
     n_clusters : int
+        Rigid clusters ``C`` (lower range only).
     cluster_sizes : (C,) int
         Vertices per cluster.
     search_visits : int
@@ -209,11 +241,14 @@ def pebble_game(
     Parameters
     ----------
     n_vertices : int
+        Number of vertices ``n``; vertices are ``0 .. n - 1``.
     edges : array-like, (E, 2) int
         Edge list, inserted in the given order. Parallel edges are allowed (a sticking
         frictional contact is two parallel edges); self-loops are not.
-    k, l : int
-        Pebbles per vertex and trivial motions, ``0 <= l < 2k``.
+    k : int
+        Pebbles per vertex, ``k >= 1`` (3 for frictional disks, 2 for frictionless ones).
+    l : int
+        Trivial motions, ``0 <= l < 2k`` (2 in a periodic box, 3 in the open plane).
     algorithm : {"auto", "contracted", "plain"}
         ``"contracted"`` (range ``1 <= l <= k``, which holds (2, 2), (3, 2) and (3, 3)) plays
         the game on the graph whose stressed regions are shrunk to single vertices: an edge
@@ -231,6 +266,29 @@ def pebble_game(
     Returns
     -------
     PebbleGameResult
+        Independence, stressed edges, floppy modes and (lower range) rigid clusters.
+
+    Raises
+    ------
+    ValueError
+        If ``(k, l)``, ``n_vertices``, ``edges`` (shape, non-integer, out-of-range index,
+        self-loop), ``algorithm`` or ``positions`` (shape, non-finite) are invalid.
+
+    Examples
+    --------
+    A square with one diagonal is rigid in the plane, the bare square is not; the second
+    diagonal is redundant and stresses every edge:
+
+    >>> import numpy as np
+    >>> square = [[0, 1], [1, 2], [2, 3], [3, 0]]
+    >>> pebble_game(4, square, k=2, l=3).n_floppy_modes
+    1
+    >>> res = pebble_game(4, square + [[0, 2]], k=2, l=3)
+    >>> res.n_floppy_modes, res.n_independent
+    (0, 5)
+    >>> res = pebble_game(4, square + [[0, 2], [1, 3]], k=2, l=3)
+    >>> res.n_redundant, bool(res.stressed.all())
+    (1, True)
     """
     k, l = check_kl(k, l)
     if int(n_vertices) != n_vertices or n_vertices < 0:
@@ -271,9 +329,33 @@ def pebble_game(
 def pebble_game_local(n_vertices: int, tu: np.ndarray, tv: np.ndarray, k: int, l: int
                       ) -> PebbleGameResult:
     """:func:`pebble_game` (contracted, ``1 <= l <= k``) on edges already checked and in local
-    numbers: ``tu, tv`` (E,) int32 with ``0 <= tu, tv < n_vertices`` and no self-loops, the
-    vertex numbers themselves the order of work (``positions=None``). ``analyze_frame`` builds
-    its graph this way, in the frame's locality order, and skips the conversion pass."""
+    numbers, the vertex numbers themselves the order of work (``positions=None``).
+    ``analyze_frame`` builds its graph this way, in the frame's locality order, and skips the
+    conversion pass.
+
+    Parameters
+    ----------
+    n_vertices : int
+        Number of vertices ``n``.
+    tu : (E,) int32
+        First end of each edge, ``0 <= tu < n``; not checked.
+    tv : (E,) int32
+        Second end of each edge, ``0 <= tv < n``, ``tv != tu``; not checked.
+    k : int
+        Pebbles per vertex.
+    l : int
+        Trivial motions, ``1 <= l <= k``.
+
+    Returns
+    -------
+    PebbleGameResult
+        As :func:`pebble_game` with ``edges = (tu, tv)``.
+
+    Raises
+    ------
+    ValueError
+        If ``(k, l)`` is invalid or outside ``1 <= l <= k``.
+    """
     k, l = check_kl(k, l)
     if not 1 <= l <= k:
         raise ValueError(f"pebble_game_local needs 1 <= l <= k, got ({k}, {l})")
