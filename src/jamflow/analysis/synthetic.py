@@ -132,3 +132,55 @@ def overlap_network(
         pos, radius, Box(side, side, 0.0), pairs[:, 0], pairs[:, 1], fn=overlap,
         ft=tangential_ratio * overlap, masses=np.pi * radius**2, velocities=np.zeros_like(pos),
     )
+
+
+def write_lattice_run(path, n_frames: int = 3, nx: int = 6, ny: int = 6,
+                      strain_step: float = 0.01, mu: float = 1.0):
+    """A small run file of intact lattice frames (:func:`lattice_network`), for examples.
+
+    Every frame is the same lattice, labelled with the strain ``k * strain_step`` (a file to
+    read, not a sheared packing), under the run attributes of a quasi-static run of friction
+    ``mu``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The run file to write (replaced if it exists).
+    n_frames : int
+        Frames to write.
+    nx : int
+        Lattice sites along x.
+    ny : int
+        Lattice rows, even.
+    strain_step : float
+        Strain between frames.
+    mu : float
+        Friction coefficient recorded in the run's parameters.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    from pathlib import Path
+
+    from jamflow.io.runfile import FrameData, RunWriter
+
+    path = Path(path)
+    net = lattice_network(nx, ny, shuffle=False)
+    n = net.n_particles
+    attrs = {"protocol": "quasistatic", "rate": 0.0, "seed": 0, "params": {"mu": mu},
+             "status": "running"}
+    with RunWriter.create(path, attrs) as writer:
+        for k in range(n_frames):
+            strain = k * strain_step
+            arrays = {
+                "id": np.arange(1, n + 1), "type": np.ones(n, np.int64), "radius": net.radii,
+                "mass": net.masses, "pos": net.positions, "image": np.zeros((n, 2), np.int64),
+                "vel": np.zeros((n, 2)), "omega": np.zeros(n), "ci": net.i, "cj": net.j,
+                "fn": net.fn, "ft": net.ft, "branch": net.branch, "shift": net.shift,
+            }
+            writer.append(FrameData(k, strain, 100 * k, net.box, arrays,
+                                    meta={"converged": True, "relax_steps": 0}))
+        writer.set_attrs(status="complete")
+    return path

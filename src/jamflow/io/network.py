@@ -33,7 +33,24 @@ FINITE_FORCE = 1e-7
 
 @dataclass(frozen=True)
 class Box:
-    """A 2D periodic, possibly sheared, box: ``Lx``, ``Ly`` and tilt ``xy`` (LAMMPS convention)."""
+    """A 2D periodic, possibly sheared, box: ``Lx``, ``Ly`` and tilt ``xy`` (LAMMPS convention).
+
+    Attributes
+    ----------
+    Lx : float
+        Length of the first box vector ``a = (Lx, 0)`` (σ), ``> 0``.
+    Ly : float
+        Height of the box, the y component of ``b = (xy, Ly)`` (σ), ``> 0``.
+    xy : float
+        Tilt, the x component of ``b`` (σ); the shear strain is ``xy / Ly``.
+    area : float
+        ``Lx * Ly`` (σ²).
+
+    Raises
+    ------
+    ValueError
+        If ``Lx`` or ``Ly`` is not positive.
+    """
 
     Lx: float
     Ly: float
@@ -53,11 +70,20 @@ class Box:
         return np.array([[self.Lx, 0.0], [self.xy, self.Ly]])
 
     def minimum_image_shift(self, delta: np.ndarray) -> np.ndarray:
-        """Integer image shifts ``s`` (M, 2) that bring ``delta + s @ vectors`` nearest to zero.
+        """Integer image shifts ``s`` that bring ``delta + s @ vectors`` nearest to zero.
 
-        ``delta`` has shape (M, 2). The y image is chosen first, then x, as LAMMPS does for
-        triclinic boxes; for ``|xy| <= Lx/2`` this is the nearest image of any pair closer
-        than half the box height.
+        The y image is chosen first, then x, as LAMMPS does for triclinic boxes; for
+        ``|xy| <= Lx/2`` this is the nearest image of any pair closer than half the box height.
+
+        Parameters
+        ----------
+        delta : (M, 2) float
+            Separation vectors (σ).
+
+        Returns
+        -------
+        (M, 2) int64
+            The image shifts, in box vectors.
         """
         delta = np.asarray(delta, dtype=float).reshape(-1, 2)
         sy = -np.rint(delta[:, 1] / self.Ly)
@@ -66,7 +92,18 @@ class Box:
         return np.stack([sx, sy], axis=1).astype(np.int64)
 
     def shift_vectors(self, shift: np.ndarray) -> np.ndarray:
-        """Cartesian displacement (M, 2) of integer image shifts (M, 2)."""
+        """Cartesian displacement of integer image shifts.
+
+        Parameters
+        ----------
+        shift : (M, 2) int
+            Image shifts in box vectors.
+
+        Returns
+        -------
+        (M, 2) float
+            ``shift @ vectors`` (σ).
+        """
         return np.asarray(shift, dtype=float) @ self.vectors
 
     @property
@@ -76,7 +113,18 @@ class Box:
         return float(self.Lx * self.Ly / np.hypot(self.xy, self.Ly)), float(self.Ly)
 
     def fractional(self, positions: np.ndarray) -> np.ndarray:
-        """Cell coordinates (M, 2) of Cartesian ``positions`` (M, 2): ``r = s @ vectors``."""
+        """Cell coordinates ``s`` of Cartesian positions: ``r = s @ vectors``.
+
+        Parameters
+        ----------
+        positions : (M, 2) float
+            Cartesian positions (σ).
+
+        Returns
+        -------
+        (M, 2) float
+            Cell coordinates, in ``[0, 1)`` inside the cell.
+        """
         return np.asarray(positions, dtype=float) @ np.linalg.inv(self.vectors)
 
 
@@ -97,20 +145,31 @@ def pairs_within_gap(positions, radii, box: Box, max_gap: float):
     Parameters
     ----------
     positions : (N, 2) float
+        Disk centres (σ), wrapped or not.
     radii : (N,) float
+        Disk radii (σ); a scalar is broadcast.
     box : Box
+        The periodic cell.
     max_gap : float
-        In the units of the positions (>= 0).
+        Largest surface gap of a pair, in the units of the positions (>= 0).
 
     Returns
     -------
-    i, j : (P,) int64
-        ``i < j``, sorted by (i, j).
+    i : (P,) int64
+        First disk of each pair, ``i < j``; pairs sorted by (i, j).
+    j : (P,) int64
+        Second disk of each pair.
     shift : (P, 2) int64
         The image of ``j`` that is closest to ``i`` (module docstring convention, for the
         positions as given).
     gap : (P,) float
         ``h`` of each pair (negative = overlap).
+
+    Raises
+    ------
+    ValueError
+        If ``max_gap`` is negative or not finite, or the search radius is not below half the
+        cell widths (the box is too small).
     """
     from scipy.spatial import cKDTree  # scipy is a dependency (pseudo-frictional LP)
 
@@ -165,15 +224,20 @@ def pairs_within_gap(positions, radii, box: Box, max_gap: float):
 class ContactNetwork:
     """Particles and contacts of one frame. Build it with :meth:`from_arrays`.
 
-    All attributes are read-only numpy arrays.
+    All arrays are read-only. Lengths in σ (the small diameter of the run), forces in ε/σ.
 
     Attributes
     ----------
     positions : (N, 2) float
+        Disk centres.
     radii : (N,) float
-    box : :class:`Box`
-    i, j : (C,) int
-        The two particles of each contact.
+        Disk radii.
+    box : Box
+        The sheared periodic cell.
+    i : (C,) int
+        First particle of each contact.
+    j : (C,) int
+        Second particle of each contact.
     fn : (C,) float
         Signed normal force on ``i`` (positive repulsive).
     ft : (C, 2) float
@@ -183,7 +247,31 @@ class ContactNetwork:
     shift : (C, 2) int
         Image of ``j`` that touches ``i`` (see module docstring).
     masses : (N,) float or None
+        Disk masses (for the kinetic stress), if known.
     velocities : (N, 2) float or None
+        Disk velocities (σ/τ), if known.
+    meta : dict
+        Frame identifiers carried along (``origin``, ``contact_gap``, ...).
+    n_particles : int
+        N.
+    n_contacts : int
+        C.
+    ft_magnitude : (C,) float
+        ``|ft|`` of each contact.
+
+    Examples
+    --------
+    Three unit disks in a 4 x 4 box; disk 2 touches disk 0 through the periodic boundary:
+
+    >>> net = ContactNetwork.from_arrays(
+    ...     [[0.0, 0.2], [0.95, 0.2], [0.0, 3.25]], radii=0.5, box=(4.0, 4.0, 0.0),
+    ...     i=[0, 0], j=[1, 2], fn=[0.05, 0.05], ft=[0.01, 0.0])
+    >>> net.n_particles, net.n_contacts, net.shift.tolist()
+    (3, 2, [[0, 0], [0, -1]])
+    >>> net.overlap.round(3).tolist(), net.branch.round(3).tolist()
+    ([0.05, 0.05], [[0.95, 0.0], [0.0, -0.95]])
+    >>> net.net_contact_force().round(3).tolist()
+    [[-0.05, 0.06], [0.05, -0.01], [0.0, -0.05]]
     """
 
     positions: np.ndarray
@@ -215,12 +303,47 @@ class ContactNetwork:
         velocities=None,
         meta: dict | None = None,
     ) -> ContactNetwork:
-        """Validate plain arrays and build a network.
+        """Validate plain arrays and build a network (conventions: module docstring).
 
-        ``box`` is a :class:`Box` or a tuple ``(Lx, Ly, xy)``. ``ft`` may be (C, 2) vectors or
-        (C,) signed magnitudes along the tangent ``t = (-n_y, n_x)``. When ``shift`` is missing
-        it is derived by the minimum-image convention; when ``branch`` is missing it is derived
-        from the positions and the shifts.
+        Parameters
+        ----------
+        positions : (N, 2) array-like
+            Disk centres (σ).
+        radii : (N,) array-like or float
+            Disk radii (σ), positive; a scalar is broadcast.
+        box : Box or tuple of float
+            The cell, or ``(Lx, Ly, xy)``.
+        i : (C,) array-like of int
+            First particle of each contact, ``0 <= i < N``.
+        j : (C,) array-like of int
+            Second particle of each contact, ``j != i``.
+        fn : (C,) array-like
+            Signed normal force on ``i`` (ε/σ, positive repulsive), finite.
+        ft : (C, 2) or (C,) array-like
+            Tangential force on ``i``: vectors, or signed magnitudes along the tangent
+            ``t = (-n_y, n_x)``.
+        branch : (C, 2) array-like, optional
+            Vector from ``i`` to the touching image of ``j``; default from the positions and
+            ``shift``.
+        shift : (C, 2) array-like of int, optional
+            Image of ``j`` touching ``i``; default the minimum image.
+        masses : (N,) array-like or float, optional
+            Disk masses.
+        velocities : (N, 2) array-like, optional
+            Disk velocities (σ/τ).
+        meta : dict, optional
+            Frame identifiers, copied.
+
+        Returns
+        -------
+        ContactNetwork
+            The network, its arrays read-only copies.
+
+        Raises
+        ------
+        ValueError
+            If a shape does not match, a radius is not positive, a contact index is out of
+            range or joins a particle to itself, or a normal force is not finite.
         """
         if not isinstance(box, Box):
             box = Box(*map(float, box))
@@ -343,6 +466,25 @@ class ContactNetwork:
     def with_gap_contacts(self, max_gap: float) -> ContactNetwork:
         """The same disks with every pair closer than ``max_gap`` as a contact (SI Fig. 6c-d).
 
+        Parameters
+        ----------
+        max_gap : float
+            Largest surface gap of a contact (σ), ``>= 0``.
+
+        Returns
+        -------
+        ContactNetwork
+            The network of the pairs, ``meta["contact_gap"] = max_gap``.
+
+        Raises
+        ------
+        ValueError
+            If a force-bearing contact of this network is not within ``max_gap``, or
+            :func:`pairs_within_gap` refuses the gap.
+
+        Notes
+        -----
+
         Pairs come from :func:`pairs_within_gap` (the positions and the sheared box); a pair
         that is one of this network's contacts (same particles and image) keeps its forces,
         every other pair gets zero force. ``meta["contact_gap"]`` records ``max_gap``.
@@ -383,8 +525,25 @@ class ContactNetwork:
             masses=self.masses, velocities=self.velocities, meta=meta)
 
     def contact_mask(self, which: str = "geometric") -> np.ndarray:
-        """Which contacts count as contacts, (C,) bool.
+        """Which contacts count as contacts.
 
+        Parameters
+        ----------
+        which : {"geometric", "force", "gap"}
+            The criterion (below).
+
+        Returns
+        -------
+        (C,) bool
+            The contacts that count.
+
+        Raises
+        ------
+        ValueError
+            If ``which`` is unknown, or ``"gap"`` on a network without a gap rule.
+
+        Notes
+        -----
         ``"geometric"``: every listed contact with positive overlap (a contact list from LAMMPS
         holds only touching pairs, so this is all of them unless the list is padded).
         ``"force"``: only force-bearing contacts, ``|f| >= 1e-7`` (SI section VI).

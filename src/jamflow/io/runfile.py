@@ -89,7 +89,27 @@ _UNSIGNED = (np.uint8, np.uint16, np.uint32, np.uint64)
 
 
 def narrowest_int(lo: int, hi: int, signed: bool = True) -> np.dtype:
-    """The narrowest integer dtype that holds every value in [lo, hi]."""
+    """The narrowest integer dtype that holds every value in [lo, hi].
+
+    Parameters
+    ----------
+    lo : int
+        Smallest value to hold.
+    hi : int
+        Largest value to hold.
+    signed : bool
+        Choose among int8..int64 (else uint8..uint64).
+
+    Returns
+    -------
+    numpy.dtype
+        The narrowest such type.
+
+    Raises
+    ------
+    ValueError
+        If no 64-bit type holds the range.
+    """
     for t in (_SIGNED if signed else _UNSIGNED):
         info = np.iinfo(t)
         if info.min <= lo and hi <= info.max:
@@ -99,7 +119,18 @@ def narrowest_int(lo: int, hi: int, signed: bool = True) -> np.dtype:
 
 
 def index_dtype(n_particles: int) -> np.dtype:
-    """The type of the contact columns ci, cj: holds every particle row 0..N-1."""
+    """The type of the contact columns ci, cj: holds every particle row 0..N-1.
+
+    Parameters
+    ----------
+    n_particles : int
+        N.
+
+    Returns
+    -------
+    numpy.dtype
+        The narrowest unsigned type that holds N - 1.
+    """
     return narrowest_int(0, max(n_particles - 1, 0), signed=False)
 
 
@@ -156,7 +187,22 @@ def _lean_unpack(data: np.ndarray, dataset: str) -> dict[str, np.ndarray]:
 
 
 def lean_bytes_per_row(dataset: str, n_particles: int, int_width: int = 1) -> int:
-    """Bytes of one row of a lean dataset; image flags and shifts of ``int_width`` bytes."""
+    """Bytes of one row of a lean dataset.
+
+    Parameters
+    ----------
+    dataset : {"constants", "particles", "contacts", "forces"}
+        The dataset of the version 2 layout.
+    n_particles : int
+        N, which sets the width of ``ci, cj``.
+    int_width : int
+        Bytes of each image flag and image shift.
+
+    Returns
+    -------
+    int
+        Bytes per row.
+    """
     total = 0
     for _name, cols, kind in _LEAN[dataset]:
         width = 8 if kind == "f" else index_dtype(n_particles).itemsize if kind == "u" \
@@ -213,7 +259,25 @@ class FrameArrays(dict):
 
 @dataclass
 class FrameData:
-    """Arrays of one frame before it is written (see the module docstring for shapes)."""
+    """Arrays of one frame before it is written (see the module docstring for shapes).
+
+    Attributes
+    ----------
+    index : int
+        Frame number in the run, from 0.
+    strain : float
+        Shear strain of the frame.
+    step : int
+        LAMMPS timestep of the frame.
+    box : Box
+        The cell.
+    arrays : dict of str to numpy.ndarray
+        ``id type radius mass pos image vel omega [force torque] ci cj fn ft branch shift``.
+    meta : dict
+        Frame data stored as JSON (relaxation steps, convergence, pressure...).
+    origin : tuple of float
+        The box corner ``(xlo, ylo)`` (σ).
+    """
 
     index: int
     strain: float
@@ -237,6 +301,31 @@ class Frame:
     ``.kept`` is False for a frame thinned away by ``store_every``: it has the particles'
     constants but no positions or contacts, and ``.rows`` holds the analysis rows computed when
     it was produced (analysis key -> row).
+
+    Attributes
+    ----------
+    index : int
+        Frame number in the run, from 0.
+    strain : float
+        Shear strain of the frame.
+    step : int
+        LAMMPS timestep of the frame.
+    box : Box
+        The cell.
+    arrays : dict of str to numpy.ndarray
+        The stored arrays (module docstring), as ``frame[name]``.
+    meta : dict
+        Frame data stored with it (relaxation steps, convergence, pressure...).
+    origin : tuple of float
+        The box corner ``(xlo, ylo)`` (σ).
+    kept : bool
+        False for a frame thinned by ``store_every``.
+    rows : dict of str to dict
+        Analysis rows recorded for a thinned frame, by analysis key.
+    forces_stored : bool
+        ``force`` and ``torque`` were stored (else computed from the contacts).
+    n_particles : int
+        N.
     """
 
     index: int
@@ -309,7 +398,18 @@ def _json_number(value: Any) -> Any:
 
 
 def parse_attrs(attrs: h5py.AttributeManager) -> dict[str, Any]:
-    """HDF5 attributes as Python values; JSON text (lists, mappings) decoded."""
+    """HDF5 attributes as Python values; JSON text (lists, mappings) decoded.
+
+    Parameters
+    ----------
+    attrs : h5py.AttributeManager
+        The attributes of a file, group or dataset.
+
+    Returns
+    -------
+    dict
+        Name -> value (str, int, float, bool, list or dict).
+    """
     out: dict[str, Any] = {}
     for k, v in attrs.items():
         if isinstance(v, bytes):
@@ -331,7 +431,13 @@ def _frame_layout() -> str:
 
 
 class RunWriter:
-    """Append-only writer of a run file. Use :meth:`create` or :meth:`open_append`."""
+    """Append-only writer of a run file. Use :meth:`create` or :meth:`open_append`.
+
+    Parameters
+    ----------
+    h5 : h5py.File
+        The open file (writable).
+    """
 
     def __init__(self, h5: h5py.File):
         self.h5 = h5
@@ -342,8 +448,28 @@ class RunWriter:
     @classmethod
     def create(cls, path: str | Path, attrs: dict[str, Any], store_forces: bool = False
                ) -> RunWriter:
-        """A new run file; ``store_forces`` keeps LAMMPS's per-atom ``force`` and ``torque``
-        in every frame (otherwise they are recomputed from the contacts on load)."""
+        """A new run file, with no frames.
+
+        Parameters
+        ----------
+        path : str or Path
+            Where to create it (replaced if it exists).
+        attrs : dict
+            Run attributes; values other than scalars and strings are stored as JSON.
+        store_forces : bool
+            Keep LAMMPS's per-atom ``force`` and ``torque`` in every frame (otherwise they are
+            recomputed from the contacts on load).
+
+        Returns
+        -------
+        RunWriter
+            The writer, a context manager.
+
+        Raises
+        ------
+        ValueError
+            If the file cannot be created.
+        """
         # HDF5 1.8's object formats (compact groups) halve the per-frame overhead against the
         # default; not 1.10's, whose superblock marks a killed writer's file as still open
         # for writing (unreadable without h5clear), which would break resuming a killed run
@@ -365,6 +491,25 @@ class RunWriter:
 
     @classmethod
     def open_append(cls, path: str | Path) -> RunWriter:
+        """Open an existing run file to append frames (resume).
+
+        Parameters
+        ----------
+        path : str or Path
+            The run file.
+
+        Returns
+        -------
+        RunWriter
+            The writer.
+
+        Raises
+        ------
+        RunLocked
+            If another process writes the file.
+        ValueError
+            If the file cannot be opened or is not a jamflow run file.
+        """
         path = Path(path)
         try:
             h5 = h5py.File(path, "r+", libver=("v108", "v108"))
@@ -389,6 +534,13 @@ class RunWriter:
         return parse_attrs(self.h5.attrs)
 
     def set_attrs(self, **attrs: Any) -> None:
+        """Set run attributes and flush.
+
+        Parameters
+        ----------
+        **attrs
+            Name -> value; values other than scalars and strings are stored as JSON.
+        """
         for k, v in attrs.items():
             self.h5.attrs[k] = _json_attr(v)
         self.h5.flush()
@@ -397,8 +549,20 @@ class RunWriter:
                rows: dict[str, dict] | None = None) -> None:
         """Write ``frame`` as frame number ``n_frames``; then count it and flush.
 
-        ``keep_arrays=False`` thins the frame: only its strain, step, box, meta and the
-        analysis ``rows`` (analysis key -> row) are stored.
+        Parameters
+        ----------
+        frame : FrameData
+            The frame; ``frame.index`` must equal :attr:`n_frames`.
+        keep_arrays : bool
+            False thins the frame: only its strain, step, box, meta and ``rows`` are stored.
+        rows : dict of str to dict, optional
+            Analysis rows computed for the frame, by analysis key.
+
+        Raises
+        ------
+        ValueError
+            If the index is not the next one, an array is missing, or a version 1 file is
+            thinned.
         """
         k = self.n_frames
         if frame.index != k:
@@ -464,7 +628,52 @@ class RunWriter:
 
 
 class RunReader:
-    """Read access to a run file; see :func:`open_run`."""
+    """Read access to a run file; see :func:`open_run`.
+
+    A context manager; ``len(run)`` frames, iterated in order, ``run.frame(k)`` one of them.
+
+    Parameters
+    ----------
+    path : str or Path
+        The run file.
+
+    Attributes
+    ----------
+    path : Path
+        The run file.
+    attrs : dict
+        The run attributes (parameter set, protocol, rate, seed, status, versions...).
+    version : int
+        ``format_version`` of the file.
+    n_frames : int
+        Frames stored.
+    complete : bool
+        The run reached its target strain.
+    strains : (n_frames,) float
+        Strain of every frame.
+    kept : (n_frames,) bool
+        Whether each frame kept its arrays.
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no file at ``path``.
+    RunLocked
+        If another process is writing it.
+    ValueError
+        If it is not a readable jamflow run file, or of a newer format version.
+
+    Examples
+    --------
+    >>> from jamflow.analysis.synthetic import write_lattice_run
+    >>> path = write_lattice_run("run.h5", n_frames=3)
+    >>> with RunReader(path) as run:
+    ...     len(run), run.attrs["protocol"], run.strains.tolist()
+    ...     frame = run.frame(-1)
+    (3, 'quasistatic', [0.0, 0.01, 0.02])
+    >>> frame.index, frame.network.n_particles, frame.network.n_contacts
+    (2, 36, 108)
+    """
 
     def __init__(self, path: str | Path):
         self.path = Path(path)
@@ -520,6 +729,23 @@ class RunReader:
         return self._constants
 
     def frame(self, k: int) -> Frame:
+        """Frame ``k``.
+
+        Parameters
+        ----------
+        k : int
+            Frame number, ``0 <= k < n_frames``; negative counts from the end.
+
+        Returns
+        -------
+        Frame
+            The frame's arrays, box, strain and meta.
+
+        Raises
+        ------
+        IndexError
+            If ``k`` is out of range.
+        """
         if k < 0:
             k += self._n
         if not 0 <= k < self._n:
@@ -564,11 +790,52 @@ class RunReader:
 
 
 def open_run(path: str | Path) -> RunReader:
-    """Open a run file for reading (a context manager; iterate it for its frames)."""
+    """Open a run file for reading (a context manager; iterate it for its frames).
+
+    Parameters
+    ----------
+    path : str or Path
+        The run file.
+
+    Returns
+    -------
+    RunReader
+        The reader (errors: :class:`RunReader`).
+
+    Examples
+    --------
+    >>> from jamflow.analysis.synthetic import write_lattice_run
+    >>> path = write_lattice_run("run.h5", n_frames=2)
+    >>> with open_run(path) as run:
+    ...     for frame in run:
+    ...         print(frame.index, frame.strain, frame.network.n_contacts, frame.kept)
+    0 0.0 108 True
+    1 0.01 108 True
+    """
     return RunReader(path)
 
 
 def load_frame(path: str | Path, k: int) -> ContactNetwork:
-    """Frame ``k`` of the run file at ``path`` as a :class:`~jamflow.io.network.ContactNetwork`."""
+    """Frame ``k`` of the run file at ``path`` as a :class:`~jamflow.io.network.ContactNetwork`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The run file.
+    k : int
+        Frame number; negative counts from the end.
+
+    Returns
+    -------
+    ContactNetwork
+        The frame's network.
+
+    Raises
+    ------
+    IndexError
+        If ``k`` is out of range.
+    ValueError
+        If the frame was thinned (no contacts stored).
+    """
     with open_run(path) as run:
         return run.frame(k).network

@@ -57,6 +57,87 @@ def run_simulation(
     ``frame_interval``; ``packing`` a prepared packing to shear; ``store_every``,
     ``row_analyses``, ``store_forces`` how frames are stored; ``ranks``, ``mpi_launcher``,
     ``lmp`` how LAMMPS is launched), and :func:`simulate` runs the plan.
+
+    Parameters
+    ----------
+    param_set : str or ParameterSet
+        A parameter set by name (``"I"`` .. ``"IV"``, Table I, or one of ``extra_sets``), or
+        a :class:`~jamflow.params.ParameterSet`.
+    seed : int
+        Seed of the random initial packing, ``0 .. 10**7``.
+    protocol : {"quasistatic", "finite_rate"}
+        Quasi-static steps with relaxation, or shear at a constant rate.
+    strain_max : float
+        Shear strain at which the run stops, ``>= 0``.
+    out : str or Path
+        The run file; LAMMPS works in ``<out stem>.lammps/`` beside it.
+    rate : float, optional
+        Shear rate (1/τ), finite-rate shear only; default
+        :data:`~jamflow.simulate.plan.DEFAULT_RATE`.
+    frame_interval : float, optional
+        Strain between frames; default the parameter set's ``delta_gamma``. At a finite
+        rate it is rounded to whole MD steps.
+    N : int, optional
+        Number of disks, a shortcut for ``overrides["N"]``.
+    overrides : dict, optional
+        Parameter values replacing the set's (``{"N": 256, "mu": 0.1}``).
+    extra_sets : dict of str to dict, optional
+        Further parameter sets by name (a config's ``parameter_sets``).
+    ranks : int
+        MPI ranks of LAMMPS (1: no launcher).
+    mpi_launcher : str
+        The MPI launcher command for ``ranks > 1``.
+    resume : bool
+        Continue an existing run file after its last complete frame.
+    overwrite : bool
+        Replace an existing run file (once the new run is complete).
+    progress : bool
+        Report progress on stderr.
+    keep_files : bool
+        Keep LAMMPS's dumps and restart files after their frames are stored.
+    lmp : str, optional
+        The LAMMPS executable; default ``lmp`` of the venv or PATH.
+    packing : str or Path, optional
+        A packing prepared by ``jamflow prepare`` to shear, instead of a fresh one.
+    store_every : int
+        Keep the arrays of every ``store_every``-th frame only (the others keep their
+        analysis rows of ``row_analyses``).
+    row_analyses : sequence of str
+        Analysis variants (``jamflow analyze`` options) computed for each frame as it is
+        produced; required for ``store_every > 1``.
+    store_forces : bool
+        Store LAMMPS's per-atom forces and torques in every frame.
+
+    Returns
+    -------
+    Path
+        The run file.
+
+    Raises
+    ------
+    ValueError
+        If an option is invalid (:meth:`~jamflow.simulate.plan.RunPlan.build`), or the run
+        file exists without ``resume``/``overwrite``, or cannot be resumed.
+    FileNotFoundError
+        If LAMMPS, the MPI launcher or the packing is not found.
+    jamflow.io.runlock.RunLocked
+        If another process writes the run file.
+    jamflow.simulate.process.SimulationError
+        If LAMMPS fails or stops before the last frame.
+
+    Examples
+    --------
+    The smallest run: 16 disks of set I sheared at a finite rate to a strain of 0.01, two
+    frames (a few seconds with LAMMPS):
+
+    >>> from jamflow.io.runfile import open_run
+    >>> small = {"N": 16, "prep_max_iter": 3000, "prep_anneal_steps": 200}
+    >>> path = run_simulation("I", seed=7, protocol="finite_rate", rate=1e-2,
+    ...                       strain_max=0.01, frame_interval=0.01, out="fr.h5",
+    ...                       overrides=small, progress=False)
+    >>> with open_run(path) as run:
+    ...     len(run), run.complete, run.strains.tolist(), run.frame(-1).network.n_particles
+    (2, True, [0.0, 0.01], 16)
     """
     run = RunPlan.build(
         param_set, seed, protocol, strain_max, out, rate=rate, frame_interval=frame_interval,
@@ -71,9 +152,37 @@ def simulate(run: RunPlan, resume: bool = False, overwrite: bool = False,
              progress: bool = True, keep_files: bool = False) -> Path:
     """Run a planned simulation to its last frame; return the run file's path.
 
-    ``resume`` continues an existing run file after its last complete frame (its parameters
-    must match); without it an existing file is an error unless ``overwrite``. ``keep_files``
-    keeps LAMMPS's dumps and restart files after their frames are stored.
+    Parameters
+    ----------
+    run : RunPlan
+        The plan (:meth:`RunPlan.build <jamflow.simulate.plan.RunPlan.build>`).
+    resume : bool
+        Continue an existing run file after its last complete frame (its parameters must
+        match).
+    overwrite : bool
+        Replace an existing run file (without it, and without ``resume``, an existing file is
+        an error).
+    progress : bool
+        Report progress on stderr.
+    keep_files : bool
+        Keep LAMMPS's dumps and restart files after their frames are stored.
+
+    Returns
+    -------
+    Path
+        The run file.
+
+    Raises
+    ------
+    ValueError
+        If the run file exists without ``resume``/``overwrite``, or cannot be resumed.
+    jamflow.io.runlock.RunLocked
+        If another process writes the run file.
+    jamflow.simulate.process.SimulationError
+        If LAMMPS fails or stops before the last frame.
+
+    Notes
+    -----
 
     The run holds the writer lock of its run file (:class:`jamflow.io.runlock.WriterLock`) from
     before it touches the file or its work directory until it returns: a second writer of the
@@ -89,8 +198,18 @@ def simulate(run: RunPlan, resume: bool = False, overwrite: bool = False,
 
 
 def overwrite_path(out: Path) -> Path:
-    """Where ``--overwrite`` writes the new run until it is complete: ``run.h5`` ->
-    ``run.overwrite.h5`` (work directory ``run.overwrite.lammps/``)."""
+    """Where ``--overwrite`` writes the new run until it is complete.
+
+    Parameters
+    ----------
+    out : Path
+        The run file to replace.
+
+    Returns
+    -------
+    Path
+        ``run.h5`` -> ``run.overwrite.h5`` (work directory ``run.overwrite.lammps/``).
+    """
     return out.with_name(f"{out.stem}.overwrite{out.suffix}")
 
 
