@@ -56,7 +56,7 @@ def check_rattler_rule(rule: str) -> str:
     Parameters
     ----------
     rule : str
-        One of :data:`RATTLER_RULES`.
+        One of ``("angle", "one_contact")``.
 
     Returns
     -------
@@ -66,7 +66,7 @@ def check_rattler_rule(rule: str) -> str:
     Raises
     ------
     ValueError
-        If ``rule`` is not one of :data:`RATTLER_RULES`.
+        If ``rule`` is not one of ``("angle", "one_contact")``.
     """
     if rule not in RATTLER_RULES:
         raise ValueError(f"rattler_rule must be one of {RATTLER_RULES}, got {rule!r}")

@@ -181,7 +181,31 @@ class Entry:
 
 
 class Campaign:
-    """A validated campaign. Build it with :meth:`from_config` from the Snakemake config."""
+    """A validated campaign. Build it with :meth:`from_config` from the Snakemake config.
+
+    Parameters
+    ----------
+    entries : dict of str to Entry
+        The campaign's entries by name.
+    config : dict
+        The config they came from.
+
+    Examples
+    --------
+    >>> config = {"seeds": [1, 2], "campaign": {
+    ...     "qs": {"set": "II", "protocol": "quasistatic", "N": 64, "strain_max": 0.1},
+    ...     "fr": {"set": "II", "protocol": "finite_rate", "rates": [1e-3, 1e-4], "N": 64,
+    ...            "strain_max": 0.1, "seeds": [3]}}}
+    >>> campaign = Campaign.from_config(config)
+    >>> len(campaign.runs())
+    4
+    >>> for run in campaign.runs("fr"):
+    ...     print(run.run_file)
+    results/fr/finite_rate/rate~1e-03/seed~3/run.h5
+    results/fr/finite_rate/rate~1e-04/seed~3/run.h5
+    >>> campaign.entry("qs").analyses[0].cli_args()
+    '--epsilon 1e-12 --contacts geometric --k 3 --l 2 --rattler-rule angle'
+    """
 
     def __init__(self, entries: dict[str, Entry], config: dict):
         self.entries = entries
@@ -190,6 +214,23 @@ class Campaign:
     # ------------------------------------------------------------------ construction
     @classmethod
     def from_config(cls, config: dict) -> Campaign:
+        """Validate a config (as Snakemake loads ``config.yaml``) into a campaign.
+
+        Parameters
+        ----------
+        config : dict
+            ``sets``, ``seeds``, ``analysis`` and ``campaign`` (one entry per name).
+
+        Returns
+        -------
+        Campaign
+            The entries with their resolved parameter sets and analysis variants.
+
+        Raises
+        ------
+        ConfigError
+            If the config cannot describe a campaign; the message names the key.
+        """
         user_sets = config.get("sets") or {}
         if not isinstance(user_sets, dict):
             raise ConfigError(f"sets: expected a mapping of set names, got {user_sets!r}")
@@ -294,6 +335,18 @@ class Campaign:
 
     # ------------------------------------------------------------------ queries
     def runs(self, entry: str | None = None) -> list[Run]:
+        """Every (entry, protocol, rate, seed) run.
+
+        Parameters
+        ----------
+        entry : str, optional
+            Only this entry's runs.
+
+        Returns
+        -------
+        list of Run
+            In config order, rates before seeds.
+        """
         out = []
         for e in self.entries.values():
             if entry is not None and e.name != entry:
@@ -304,15 +357,70 @@ class Campaign:
         return out
 
     def entry(self, name: str) -> Entry:
+        """The entry ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Entry name (a key of the config's ``campaign``).
+
+        Returns
+        -------
+        Entry
+            The entry.
+
+        Raises
+        ------
+        KeyError
+            If there is no such entry.
+        """
         return self.entries[name]
 
     def rate_value(self, entry: str, rate_str: str) -> float:
+        """The rate of an entry whose path form is ``rate_str``.
+
+        Parameters
+        ----------
+        entry : str
+            Entry name.
+        rate_str : str
+            The rate as in a path (``1e-04``, ``0``).
+
+        Returns
+        -------
+        float
+            The rate (1/τ).
+
+        Raises
+        ------
+        KeyError
+            If the entry has no such rate.
+        """
         for r in self.entries[entry].rates:
             if format_rate(r) == rate_str:
                 return r
         raise KeyError(f"campaign.{entry}: no rate {rate_str}")
 
     def analysis(self, entry: str, akey: str) -> AnalysisSettings:
+        """The analysis variant of an entry whose key is ``akey``.
+
+        Parameters
+        ----------
+        entry : str
+            Entry name.
+        akey : str
+            The variant's key (its directory name).
+
+        Returns
+        -------
+        AnalysisSettings
+            The variant.
+
+        Raises
+        ------
+        KeyError
+            If the entry has no such variant.
+        """
         for a in self.entries[entry].analyses:
             if a.key == akey:
                 return a
@@ -320,7 +428,18 @@ class Campaign:
 
     def storage_args(self, entry: str) -> str:
         """``jamflow simulate`` options of an entry's frame storage (thinning and the analysis
-        variants whose rows thinned frames keep)."""
+        variants whose rows thinned frames keep).
+
+        Parameters
+        ----------
+        entry : str
+            Entry name.
+
+        Returns
+        -------
+        str
+            The options, empty when every frame is stored.
+        """
         e = self.entries[entry]
         if e.store_every == 1:
             return ""
@@ -329,7 +448,18 @@ class Campaign:
 
     def parameters_json(self, entry: str) -> str:
         """``results/{entry}/parameters.json``: the entry's resolved parameter set, readable
-        by ``jamflow simulate --sets-file`` (as ``{entry: {field: value}}``)."""
+        by ``jamflow simulate --sets-file`` (as ``{entry: {field: value}}``).
+
+        Parameters
+        ----------
+        entry : str
+            Entry name.
+
+        Returns
+        -------
+        str
+            The JSON text.
+        """
         return json.dumps({entry: self.entries[entry].parameters}, indent=1, sort_keys=True)
 
     def run_files(self) -> list[str]:

@@ -26,8 +26,23 @@ from jamflow.params import ParameterSet
 
 
 def expand(patterns: list[str] | str) -> list[Path]:
-    """Files named by paths or glob patterns, in natural order; a pattern matching nothing is
-    an error naming it."""
+    """Files named by paths or glob patterns, in natural order (``2`` before ``10``).
+
+    Parameters
+    ----------
+    patterns : str, Path or list of str
+        Paths or glob patterns.
+
+    Returns
+    -------
+    list of Path
+        The files, pattern by pattern.
+
+    Raises
+    ------
+    FileNotFoundError
+        If a pattern matches nothing (the message names it).
+    """
     if isinstance(patterns, str | Path):
         patterns = [str(patterns)]
     files: list[Path] = []
@@ -70,10 +85,79 @@ def ingest(
     progress: bool = True,
     store_forces: bool = False,
 ) -> Path:
-    """Convert the dumps into a run file at ``out``; return its path.
+    r"""Convert the dumps into a run file at ``out``; return its path.
 
-    ``store_forces`` keeps the dumps' per-atom forces and torques; otherwise the run file
-    recomputes them from the contacts on load (:mod:`jamflow.io.runfile`).
+    Parameters
+    ----------
+    atom_files : str or list of str
+        Per-atom ``dump custom`` files or glob patterns (columns: :mod:`jamflow.io.dumps`).
+    contact_files : str or list of str
+        Contact ``dump local`` files or glob patterns, one snapshot per per-atom timestep.
+    out : str or Path
+        The run file to write.
+    params : ParameterSet, optional
+        The parameters of the simulation, stored with the run (its ``rho`` is the default
+        density).
+    rho : float, optional
+        Mass density for disks without a ``mass`` column (mass ``rho pi r^2``); default
+        ``params.rho``, or 1.
+    strain_rate : float, optional
+        Shear rate (1/τ); with ``dt`` the strain is ``strain_rate * dt * (step - first
+        step)``, else the box tilt with LAMMPS's flips undone.
+    dt : float, optional
+        MD timestep (τ), with ``strain_rate``.
+    colmap : dict of str to str, optional
+        Expected column name -> the name in the dumps (``{"id1": "c_pp[1]"}``).
+    input_file : str or Path, optional
+        The LAMMPS input script, stored as text with the run.
+    overwrite : bool
+        Replace an existing ``out``.
+    progress : bool
+        Show a progress bar.
+    store_forces : bool
+        Keep the dumps' per-atom forces and torques; otherwise the run file recomputes them
+        from the contacts on load (:mod:`jamflow.io.runfile`).
+
+    Returns
+    -------
+    Path
+        ``out``.
+
+    Raises
+    ------
+    ValueError
+        If ``out`` exists without ``overwrite``, only one of ``strain_rate`` and ``dt`` is
+        given, the dumps hold no snapshot, or a timestep lacks one of its two dumps.
+    jamflow.io.dumps.DumpError
+        If a dump cannot be read (a missing column, a bad line); the message names the file
+        and line.
+    FileNotFoundError
+        If a file pattern matches nothing.
+
+    Examples
+    --------
+    Two snapshots of two touching disks in a 4 x 4 box, the second with a tilt of 0.04:
+
+    >>> from pathlib import Path
+    >>> from jamflow.io.runfile import open_run
+    >>> def snapshots(head, rows):
+    ...     item = "ATOMS" if head.startswith("ATOMS") else "ENTRIES"
+    ...     return "".join(
+    ...         f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF {item}\n{len(rows)}\n"
+    ...         f"ITEM: BOX BOUNDS xy xz yz pp pp pp\n0 4 {xy}\n0 4 0\n-0.5 0.5 0\n"
+    ...         f"ITEM: {head}\n" + "".join(r + "\n" for r in rows)
+    ...         for step, xy in ((0, 0.0), (100, 0.04)))
+    >>> _ = Path("atoms.dump").write_text(snapshots(
+    ...     "ATOMS id type radius x y ix iy", ["1 1 0.5 1.0 2.0 0 0", "2 1 0.5 1.95 2.0 0 0"]))
+    >>> _ = Path("contacts.dump").write_text(snapshots(
+    ...     "ENTRIES id1 id2 fnx fny ftx fty dx dy", ["1 2 -0.05 0 0 0.01 -0.95 0"]))
+    >>> path = ingest("atoms.dump", "contacts.dump", "ingested.h5", progress=False)
+    >>> with open_run(path) as run:
+    ...     len(run), run.attrs["protocol"], run.strains.tolist()
+    ...     net = run.frame(1).network
+    (2, 'ingested', [0.0, 0.01])
+    >>> net.n_contacts, net.fn.tolist(), net.ft.tolist()
+    (1, [0.05], [[0.0, 0.01]])
     """
     out = Path(out)
     if out.exists() and not overwrite:

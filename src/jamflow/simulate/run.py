@@ -72,8 +72,8 @@ def run_simulation(
     out : str or Path
         The run file; LAMMPS works in ``<out stem>.lammps/`` beside it.
     rate : float, optional
-        Shear rate (1/τ), finite-rate shear only; default
-        :data:`~jamflow.simulate.plan.DEFAULT_RATE`.
+        Shear rate (1/τ), finite-rate shear only; default ``DEFAULT_RATE`` = 5e-4 of
+        :mod:`jamflow.simulate.plan`.
     frame_interval : float, optional
         Strain between frames; default the parameter set's ``delta_gamma``. At a finite
         rate it is rounded to whole MD steps.
