@@ -144,7 +144,10 @@ def module_entries(mod) -> list[Entry]:
                     pass
                 elif not isinstance(member, classmethod) and params[:1] == ["self"]:
                     params = params[1:]
-                out.append(_entry(f"{qual}.{mname}", "method", params, [func.__doc__],
+                # a method without a docstring of its own inherits its base's, as autodoc
+                # renders it
+                doc = inspect.getdoc(getattr(obj, mname)) or func.__doc__
+                out.append(_entry(f"{qual}.{mname}", "method", params, [doc],
                                   _returns_something(func)))
         elif inspect.isfunction(obj):
             out.append(_entry(qual, "function", _params(obj), [obj.__doc__],

@@ -20,6 +20,24 @@ def contact_stiffness_rows(radius: np.ndarray, ci: np.ndarray, cj: np.ndarray,
     """Constraint rows b (R, 3N) of the contacts: normal rows first, then (``tangential``)
     the tangential ones. ``radius`` (N,); ``ci``, ``cj`` (C,); ``branch`` (C, 2) from ci to
     the touching image of cj. Columns are (x, y, theta) of disk 0, 1, ...
+
+    Parameters
+    ----------
+    radius : (N,) float
+        Disk radii (σ).
+    ci : (C,) int
+        First disk of each contact.
+    cj : (C,) int
+        Second disk of each contact.
+    branch : (C, 2) float
+        Vector from ``ci`` to the touching image of ``cj`` (σ).
+    tangential : bool
+        Add the tangential rows.
+
+    Returns
+    -------
+    (R, 3N) float
+        The constraint rows, R = C or 2C.
     """
     n, c = radius.shape[0], ci.shape[0]
     dist = np.linalg.norm(branch, axis=1)
@@ -44,7 +62,32 @@ def fastest_contact_mode(radius: np.ndarray, mass: np.ndarray, ci: np.ndarray, c
                          branch: np.ndarray, k_n: float, k_t: float, tangential: bool = True
                          ) -> float:
     """The largest angular frequency (1/time) of the linearized contact springs of a frame
-    (arrays as in :func:`contact_stiffness_rows`, ``mass`` (N,)); 0 without contacts."""
+    (arrays as in :func:`contact_stiffness_rows`, ``mass`` (N,)); 0 without contacts.
+
+    Parameters
+    ----------
+    radius : (N,) float
+        Disk radii (σ).
+    mass : (N,) float
+        Disk masses (m).
+    ci : (C,) int
+        First disk of each contact.
+    cj : (C,) int
+        Second disk of each contact.
+    branch : (C, 2) float
+        Vector from ``ci`` to the touching image of ``cj`` (σ).
+    k_n : float
+        Normal spring constant (ε/σ²).
+    k_t : float
+        Tangential spring constant (ε/σ²).
+    tangential : bool
+        Include the tangential springs.
+
+    Returns
+    -------
+    float
+        The largest angular frequency (1/τ).
+    """
     if ci.size == 0:
         return 0.0
     rows = contact_stiffness_rows(radius, ci, cj, branch, tangential)

@@ -108,7 +108,23 @@ PHYSICAL_COLUMNS = (
 
 
 def parse_pseudo_mu(value) -> float:
-    """``"inf"``, ``inf`` or a number > 0 -> float; anything else is a ValueError naming it."""
+    """``"inf"``, ``inf`` or a number > 0 -> float; anything else is a ValueError naming it.
+
+    Parameters
+    ----------
+    value : str or float
+        ``"inf"``, ``inf`` or a number > 0.
+
+    Returns
+    -------
+    float
+        The pseudo-frictional friction coefficient (``inf`` allowed).
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is anything else.
+    """
     try:
         mu = float(value)
     except (TypeError, ValueError):
@@ -119,13 +135,46 @@ def parse_pseudo_mu(value) -> float:
 
 
 def check_pseudo_rule(rule: str) -> str:
+    """Validate a pseudo-frictional force rule.
+
+    Parameters
+    ----------
+    rule : str
+        ``"least_friction"`` or ``"forced"``.
+
+    Returns
+    -------
+    str
+        ``rule`` unchanged.
+
+    Raises
+    ------
+    ValueError
+        If ``rule`` is neither.
+    """
     if rule not in PSEUDO_RULES:
         raise ValueError(f"pseudo-frictional rule must be one of {PSEUDO_RULES}, got {rule!r}")
     return rule
 
 
 def parse_contact_gap(value) -> float | None:
-    """``None`` (the frame's listed contacts) or a gap delta > 0 in units of sigma."""
+    """``None`` (the frame's listed contacts) or a gap delta > 0 in units of sigma.
+
+    Parameters
+    ----------
+    value : float, str or None
+        The gap delta (units of the small diameter σ), or None.
+
+    Returns
+    -------
+    float or None
+        delta as a float, or None.
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is not a number > 0.
+    """
     if value is None:
         return None
     try:
@@ -179,6 +228,18 @@ def balance_matrix(network: ContactNetwork, kept: np.ndarray):
     ``K + k`` its tangential force ``ft`` (network conventions: the force on ``i`` is
     ``-fn n + ft t``, on ``j`` the opposite; the torque of ``ft`` about either centre is
     ``+r ft``, so torque balance of a disk is ``sum ft = 0`` over its contacts).
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame (N particles).
+    kept : (C,) bool
+        The contacts that carry forces (K of them).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        The (3N, 2K) matrix.
     """
     from scipy.sparse import coo_matrix
 
@@ -205,7 +266,29 @@ def balance_matrix(network: ContactNetwork, kept: np.ndarray):
 def solve_pseudo_forces(network: ContactNetwork, kept: np.ndarray, mu: float,
                         rule: str = DEFAULT_PSEUDO_RULE) -> PseudoForces:
     """The force solution of ``rule`` on the kept contacts (``least_friction`` or
-    ``forced``; module docstring)."""
+    ``forced``; module docstring).
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame.
+    kept : (C,) bool
+        The contacts that may carry force (K of them).
+    mu : float
+        Pseudo-frictional friction coefficient, ``inf`` or > 0.
+    rule : {"least_friction", "forced"}
+        The force solution.
+
+    Returns
+    -------
+    PseudoForces
+        The forces and flags of the kept contacts.
+
+    Raises
+    ------
+    RuntimeError
+        If the linear program fails.
+    """
     if check_pseudo_rule(rule) == "forced":
         return forced_forces(network, kept, mu)
     return least_friction_forces(network, kept, mu)
@@ -249,6 +332,25 @@ def least_friction_forces(network: ContactNetwork, kept: np.ndarray, mu: float
     Contacts whose Coulomb constraint has relative slack below :data:`CAP_TOLERANCE` are
     mobilized, and their ``ft`` is set to exactly ``+-mu fn``. Infeasible (no nonzero
     balanced network): ``balanced = False`` and no force anywhere.
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame.
+    kept : (C,) bool
+        The contacts that may carry force (K of them).
+    mu : float
+        Friction coefficient, ``inf`` or > 0.
+
+    Returns
+    -------
+    PseudoForces
+        The least-friction balanced network (or no forces if none is balanced).
+
+    Raises
+    ------
+    RuntimeError
+        If the LP of a balanced frame fails.
     """
     from scipy.sparse import csr_matrix, eye, hstack, vstack
 
@@ -336,6 +438,26 @@ def forced_forces(network: ContactNetwork, kept: np.ndarray, mu: float) -> Pseud
     bear force when either can. A feasibility LP (``_balanced_network_exists``) goes
     first. scipy's HiGHS solves both (numpy has no LP
     solver; the LPs of this module are the one place jamflow needs scipy).
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame.
+    kept : (C,) bool
+        The contacts that may carry force (K of them).
+    mu : float
+        Friction coefficient, ``inf`` or > 0.
+
+    Returns
+    -------
+    PseudoForces
+        A balanced network in the relative interior of the cone, its ``mobilized`` the contacts
+        mobilized in every balanced network.
+
+    Raises
+    ------
+    RuntimeError
+        If the LP fails.
     """
     from scipy.sparse import hstack
 
@@ -455,7 +577,24 @@ def pseudo_contacts(network: ContactNetwork, params: AnalysisParams,
                     contact_gap: float | None) -> tuple[ContactNetwork, str]:
     """The contacts the procedure analyses and the criterion that counts all of them: the
     pairs within ``contact_gap`` sigma ("gap"), or the listed contacts that
-    ``params.contacts`` counts."""
+    ``params.contacts`` counts.
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame.
+    params : AnalysisParams
+        Its ``contacts`` criterion applies without a gap.
+    contact_gap : float or None
+        Gap delta (units of the small diameter σ), or None for the listed contacts.
+
+    Returns
+    -------
+    network : ContactNetwork
+        The contacts to analyse.
+    criterion : str
+        The contact criterion that counts all of them (``"gap"`` or ``params.contacts``).
+    """
     if contact_gap is not None:
         return network.with_gap_contacts(contact_gap * network.small_diameter), "gap"
     return _subnetwork(network, network.contact_mask(params.contacts)), params.contacts
@@ -476,6 +615,32 @@ def analyze_pseudo_frictional(
     the pseudo-frictional columns; the stress and force columns (:data:`PHYSICAL_COLUMNS`) are
     those of the frame's own forces. A frame with P >= :data:`FORCE_FREE_PRESSURE` is not
     analysed: its row has the stress columns and NaN elsewhere.
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        A frictionless frame.
+    pseudo_mu : float
+        Pseudo-frictional friction coefficient, ``inf`` or > 0.
+    params : AnalysisParams, optional
+        The contact criterion and an explicit (k, l); default frictionless settings.
+    contact_gap : float, optional
+        Gap delta (units of the small diameter σ); None: the listed contacts.
+    rule : {"least_friction", "forced"}
+        The force solution that decides mobilization.
+
+    Returns
+    -------
+    PseudoFrictionalResult
+        The row and, for a force-free frame, the network, the frame result and the forces.
+
+    Raises
+    ------
+    ValueError
+        If ``pseudo_mu``, ``contact_gap`` or ``rule`` is invalid.
+    RuntimeError
+        If the force solution and the threshold disagree on the mobilized contacts, or an LP
+        fails.
     """
     pseudo_mu = parse_pseudo_mu(pseudo_mu)
     contact_gap = parse_contact_gap(contact_gap)
@@ -525,7 +690,28 @@ def analyze_pseudo_frictional(
 
 
 class PseudoFrictionalAnalysis(FrameAnalysis):
-    """:class:`jamflow.analysis.frame.FrameAnalysis` whose rows are pseudo-frictional ones."""
+    """:class:`jamflow.analysis.frame.FrameAnalysis` whose rows are pseudo-frictional ones.
+
+    Parameters
+    ----------
+    params : AnalysisParams
+        The contact criterion and an explicit (k, l).
+    pseudo_mu : float
+        Pseudo-frictional friction coefficient, ``inf`` or > 0.
+    progress : bool
+        Show a tqdm progress bar.
+    total : int, optional
+        Number of frames, for the progress bar.
+    contact_gap : float, optional
+        Gap delta (units of the small diameter σ); None: the listed contacts.
+    rule : {"least_friction", "forced"}
+        The force solution that decides mobilization.
+
+    Raises
+    ------
+    ValueError
+        If ``pseudo_mu``, ``contact_gap`` or ``rule`` is invalid.
+    """
 
     def __init__(self, params: AnalysisParams, pseudo_mu: float, progress: bool = False,
                  total: int | None = None, contact_gap: float | None = None,

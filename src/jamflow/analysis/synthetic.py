@@ -20,6 +20,29 @@ def triangular_lattice(nx: int, ny: int, spacing: float = 1.0, tilt_sites: int =
     ``ny`` must be even for the lattice to close. The box is ``a = (nx d, 0)``,
     ``b = (m d, ny d sqrt(3)/2)``: a tilt of ``m = tilt_sites`` lattice spacings maps the lattice
     onto itself, so the same lattice sits in a sheared box (``|m| <= nx/2``, as LAMMPS keeps it).
+
+    Parameters
+    ----------
+    nx : int
+        Sites per row.
+    ny : int
+        Rows, even.
+    spacing : float
+        Lattice spacing d (σ).
+    tilt_sites : int
+        Tilt m of the box in lattice spacings, ``|m| <= nx/2``.
+
+    Returns
+    -------
+    positions : (nx*ny, 2) float
+        Site positions, row by row.
+    box : Box
+        The periodic box.
+
+    Raises
+    ------
+    ValueError
+        If ``ny`` is odd or ``|tilt_sites| > nx/2``.
     """
     if ny % 2:
         raise ValueError(f"ny must be even for a periodic triangular lattice, got {ny}")
@@ -35,7 +58,26 @@ def triangular_lattice(nx: int, ny: int, spacing: float = 1.0, tilt_sites: int =
 
 
 def lattice_contacts(positions, box: Box, distance: float, tol: float = 1e-6):
-    """All pairs i < j whose minimum-image distance is ``distance`` (brute force, O(N^2))."""
+    """All pairs i < j whose minimum-image distance is ``distance`` (brute force, O(N^2)).
+
+    Parameters
+    ----------
+    positions : (N, 2) float
+        Site positions (σ).
+    box : Box
+        The periodic box.
+    distance : float
+        Bond length (σ).
+    tol : float
+        Tolerance on the distance (σ).
+
+    Returns
+    -------
+    i : (P,) int
+        First site of each pair.
+    j : (P,) int
+        Second site of each pair, ``j > i``.
+    """
     n = len(positions)
     ii, jj = np.triu_indices(n, 1)
     delta = positions[jj] - positions[ii]
@@ -60,6 +102,35 @@ def lattice_network(
     Every bond is a contact with overlap ``overlap`` (radii ``(1 + overlap)/2``), normal force
     ``k_n overlap`` with ``k_n = 1`` and tangential force ``tangential_ratio * fn`` along the
     tangent. ``keep`` is the fraction of bonds kept.
+
+    Parameters
+    ----------
+    nx : int
+        Sites per row.
+    ny : int
+        Rows, even.
+    keep : float
+        Probability that a bond is kept, in [0, 1].
+    overlap : float
+        Overlap of every contact (σ), which is also its normal force (ε/σ).
+    tangential_ratio : float
+        ``ft / fn`` of every contact.
+    tilt_sites : int
+        Tilt of the box in lattice spacings.
+    rng : int or numpy.random.Generator, optional
+        Seed or generator of the dilution and the shuffle.
+    shuffle : bool
+        Put the contacts in random order.
+
+    Returns
+    -------
+    ContactNetwork
+        ``nx * ny`` disks of diameter about 1, unit density, at rest.
+
+    Raises
+    ------
+    ValueError
+        As :func:`triangular_lattice`.
     """
     rng = np.random.default_rng(rng)
     pos, box = triangular_lattice(nx, ny, tilt_sites=tilt_sites)
@@ -108,6 +179,24 @@ def overlap_network(
     gas the pair (a, b) overlaps with probability ``pi (r_a + r_b)^2 / L^2``. Disk numbers are
     random in space (as LAMMPS atom ids are) and contacts come in random order. Normal forces
     are the overlaps (k_n = 1); tangential forces are ``tangential_ratio * fn``.
+
+    Parameters
+    ----------
+    n : int
+        Number of disks.
+    z : float
+        Target mean number of overlaps per disk.
+    tangential_ratio : float
+        ``ft / fn`` of every contact.
+    rng : int or numpy.random.Generator, optional
+        Seed or generator.
+    bidisperse : bool
+        The SI's 50:50 mixture of diameters 1 and 1.4 (else all diameter 1).
+
+    Returns
+    -------
+    ContactNetwork
+        The overlapping pairs as contacts, unit density, at rest.
     """
     from scipy.spatial import cKDTree  # scipy is a dependency (pseudo-frictional LP)
 

@@ -31,7 +31,25 @@ LOCAL_REQUIRED = ("id1", "id2", "fnx", "fny", "ftx", "fty", "dx", "dy")
 
 @dataclass
 class DumpBlock:
-    """One snapshot of a dump file: timestep, box, column names and the (rows, cols) data."""
+    """One snapshot of a dump file: timestep, box, column names and the (rows, cols) data.
+
+    Attributes
+    ----------
+    path : Path
+        The dump file.
+    timestep : int
+        LAMMPS timestep of the snapshot.
+    box : Box
+        The cell of the snapshot.
+    origin : tuple of float
+        The box corner ``(xlo, ylo)`` (σ).
+    columns : list of str
+        Column names, in order.
+    data : (rows, cols) float
+        The values.
+    first_line : int
+        1-based line of the first data row in ``path`` (0: not from a file).
+    """
 
     path: Path
     timestep: int
@@ -43,10 +61,38 @@ class DumpBlock:
     first_line: int = 0
 
     def line(self, row: int) -> str:
-        """``path:line`` of data row ``row`` (for error messages)."""
+        """``path:line`` of data row ``row`` (for error messages).
+
+        Parameters
+        ----------
+        row : int
+            Data row, from 0.
+
+        Returns
+        -------
+        str
+            ``path:line``, or the path alone when the block is not from a file.
+        """
         return f"{self.path}:{self.first_line + row}" if self.first_line else str(self.path)
 
     def column(self, name: str) -> np.ndarray:
+        """The values of one column.
+
+        Parameters
+        ----------
+        name : str
+            Column name.
+
+        Returns
+        -------
+        (rows,) float
+            The column.
+
+        Raises
+        ------
+        ValueError
+            If there is no such column.
+        """
         return self.data[:, self.columns.index(name)]
 
 
@@ -128,6 +174,23 @@ def read_dump(path: str | Path) -> Iterator[DumpBlock]:
     missing or not a number, a row with the wrong number of values or a value that is not a
     number, NaN or inf anywhere, a snapshot with fewer rows than it announces, a file that is
     not text or was cut inside its last line.
+
+    Parameters
+    ----------
+    path : str or Path
+        The dump file.
+
+    Yields
+    ------
+    DumpBlock
+        Each snapshot, in file order.
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no file at ``path``.
+    DumpError
+        If the file cannot be read as a dump (above).
     """
     path = Path(path)
     if not path.exists():
@@ -274,6 +337,36 @@ def build_frame(
     Converts LAMMPS's ``dx = x_i - x_j`` into the branch vector ``j - i`` and derives the image
     shift of every contact; a contact whose branch does not match the stored positions (modulo
     the lattice) is an error, which also catches id columns out of step with the forces.
+
+    Parameters
+    ----------
+    atoms : DumpBlock
+        The per-atom snapshot (columns: module docstring).
+    contacts : DumpBlock
+        The contact snapshot of the same timestep.
+    index : int
+        Frame number in the run.
+    strain : float
+        Shear strain of the frame.
+    rho : float
+        Mass density for atoms without a ``mass`` column.
+    meta : dict, optional
+        Frame meta to store.
+    colmap : dict of str to str, optional
+        Expected column name -> the name in the dumps.
+    strain_per_step : float
+        Strain per MD step (a finite-rate run's velocities are relative to its flow); 0 at rest.
+
+    Returns
+    -------
+    FrameData
+        The frame, particles sorted by id.
+
+    Raises
+    ------
+    DumpError
+        If the timesteps differ, a column is missing, a contact names no atom id, or a
+        contact's separation does not match the positions.
     """
     atoms = _rename(atoms, colmap)
     contacts = _rename(contacts, colmap)
@@ -358,6 +451,20 @@ def unwrap_strain(tilts: np.ndarray, Lx: np.ndarray, Ly: np.ndarray) -> np.ndarr
 
     Each frame's tilt is shifted by the multiple of Lx that makes it closest to the previous
     unwrapped tilt, so frames must be closer in strain than half a flip (Lx / (2 Ly)).
+
+    Parameters
+    ----------
+    tilts : (F,) float
+        The box tilt ``xy`` of each frame (σ).
+    Lx : (F,) float or float
+        Box length along x of each frame (σ).
+    Ly : (F,) float or float
+        Box height of each frame (σ).
+
+    Returns
+    -------
+    (F,) float
+        The unwrapped strain.
     """
     tilts = np.asarray(tilts, dtype=float)
     out = np.empty_like(tilts)

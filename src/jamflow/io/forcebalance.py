@@ -36,7 +36,21 @@ class Balance:
     """The largest net contact force and torque of a frame (0 for a frame with no contacts),
     with its force scale: ``fscale`` the mean normal contact force, ``fcmax`` the largest
     absolute normal contact force and ``arm`` the small radius (the torque scale is
-    fscale * arm)."""
+    fscale * arm).
+
+    Attributes
+    ----------
+    fmax : float
+        Largest net contact force on a disk (ε/σ).
+    tmax : float
+        Largest net contact torque on a disk (ε).
+    fscale : float
+        Mean normal contact force (ε/σ).
+    fcmax : float
+        Largest absolute normal contact force (ε/σ).
+    arm : float
+        The small radius (σ).
+    """
 
     fmax: float
     tmax: float
@@ -45,7 +59,18 @@ class Balance:
     arm: float = 0.5
 
     def force_free(self, tol: float) -> bool:
-        """Every contact's normal force below ``tol``."""
+        """Every contact's normal force below ``tol``.
+
+        Parameters
+        ----------
+        tol : float
+            Force tolerance (ε/σ).
+
+        Returns
+        -------
+        bool
+            ``fcmax < tol``.
+        """
         return bool(self.fcmax < tol)
 
     def relative(self) -> tuple[float, float]:
@@ -55,7 +80,20 @@ class Balance:
         return self.fmax / self.fscale, self.tmax / (self.fscale * self.arm)
 
     def balanced(self, tol: float, rel: float = DEFAULT_REL) -> bool:
-        """Below ``tol`` and (below ``rel`` of the force scale, or force-free)."""
+        """Below ``tol`` and (below ``rel`` of the force scale, or force-free).
+
+        Parameters
+        ----------
+        tol : float
+            Absolute force tolerance (ε/σ), for a force-free frame.
+        rel : float
+            Tolerance relative to the force scale.
+
+        Returns
+        -------
+        bool
+            The frame is in force balance.
+        """
         if not (self.fmax < tol and self.tmax < tol):
             return False
         rf, rt = self.relative()
@@ -69,6 +107,28 @@ def contact_sums(radius: np.ndarray, ci: np.ndarray, cj: np.ndarray, fn: np.ndar
     ``radius`` (N,); per contact (C,): ``ci``, ``cj`` disk rows, ``fn`` the normal force on ci
     (> 0 repulsive), ``ft`` (C, 2) the tangential force on ci, ``branch`` (C, 2) from ci to the
     touching image of cj.
+
+    Parameters
+    ----------
+    radius : (N,) float
+        Disk radii (σ).
+    ci : (C,) int
+        First disk of each contact.
+    cj : (C,) int
+        Second disk of each contact.
+    fn : (C,) float
+        Normal force on ``ci`` (ε/σ, > 0 repulsive).
+    ft : (C, 2) float
+        Tangential force on ``ci`` (ε/σ).
+    branch : (C, 2) float
+        Vector from ``ci`` to the touching image of ``cj`` (σ).
+
+    Returns
+    -------
+    force : (N, 2) float
+        Net contact force on each disk (ε/σ).
+    torque : (N,) float
+        Net contact torque on each disk (ε).
     """
     n = radius.shape[0]
     force = np.zeros((n, 2))
@@ -89,14 +149,38 @@ def contact_sums(radius: np.ndarray, ci: np.ndarray, cj: np.ndarray, fn: np.ndar
 
 def frame_contact_sums(arrays) -> tuple[np.ndarray, np.ndarray]:
     """:func:`contact_sums` of a frame given as its arrays (keys ``radius ci cj fn ft
-    branch``, as in :class:`jamflow.io.runfile.FrameData`)."""
+    branch``, as in :class:`jamflow.io.runfile.FrameData`).
+
+    Parameters
+    ----------
+    arrays : mapping of str to array
+        The frame's arrays.
+
+    Returns
+    -------
+    force : (N, 2) float
+        Net contact force on each disk (ε/σ).
+    torque : (N,) float
+        Net contact torque on each disk (ε).
+    """
     return contact_sums(*(np.asarray(arrays[k]) for k in ("radius", "ci", "cj", "fn")),
                         np.asarray(arrays["ft"]).reshape(-1, 2),
                         np.asarray(arrays["branch"]).reshape(-1, 2))
 
 
 def frame_balance(arrays) -> Balance:
-    """:class:`Balance` of a frame given as its arrays (see :func:`frame_contact_sums`)."""
+    """:class:`Balance` of a frame given as its arrays (see :func:`frame_contact_sums`).
+
+    Parameters
+    ----------
+    arrays : mapping of str to array
+        The frame's arrays (``radius ci cj fn ft branch``).
+
+    Returns
+    -------
+    Balance
+        Its residuals and force scale.
+    """
     force, torque = frame_contact_sums(arrays)
     fmax = float(np.linalg.norm(force, axis=1).max()) if force.size else 0.0
     tmax = float(np.abs(torque).max()) if torque.size else 0.0
@@ -110,7 +194,22 @@ def frame_balance(arrays) -> Balance:
 def balance_meta(arrays: dict[str, np.ndarray], tol: float,
                  rel: float = DEFAULT_REL) -> dict[str, float | bool]:
     """The frame-meta entries ``fmax_contacts``, ``tmax_contacts``, ``fscale_contacts`` (the
-    mean normal contact force) and ``force_balanced`` (:meth:`Balance.balanced`)."""
+    mean normal contact force) and ``force_balanced`` (:meth:`Balance.balanced`).
+
+    Parameters
+    ----------
+    arrays : dict of str to numpy.ndarray
+        The frame's arrays (``radius ci cj fn ft branch``).
+    tol : float
+        Absolute force tolerance (ε/σ), the run's ``qs_tol``.
+    rel : float
+        Tolerance relative to the force scale.
+
+    Returns
+    -------
+    dict
+        The four entries.
+    """
     b = frame_balance(arrays)
     return {"fmax_contacts": b.fmax, "tmax_contacts": b.tmax, "fscale_contacts": b.fscale,
             "force_balanced": b.balanced(tol, rel)}

@@ -28,7 +28,18 @@ class RunLocked(ValueError):
 
 
 def lock_path(out: str | Path) -> Path:
-    """The lock file of a run file: ``run.h5`` -> ``run.h5.lock``."""
+    """The lock file of a run file: ``run.h5`` -> ``run.h5.lock``.
+
+    Parameters
+    ----------
+    out : str or Path
+        The run file.
+
+    Returns
+    -------
+    Path
+        Its lock file.
+    """
     out = Path(out)
     return out.with_name(out.name + ".lock")
 
@@ -54,6 +65,20 @@ class WriterLock:
             ...  # the only writer of run.h5 and run.lammps/
 
     Raises :class:`RunLocked` at once (never waits) when another process holds it.
+
+    Parameters
+    ----------
+    out : str or Path
+        The run file to lock.
+    purpose : str
+        What the holder does, written into the lock file (``"jamflow simulate"``).
+
+    Raises
+    ------
+    RunLocked
+        On :meth:`acquire` (or ``with``), if another process holds the lock.
+    ValueError
+        If the lock file or its folder cannot be created.
     """
 
     def __init__(self, out: str | Path, purpose: str = "writing"):
@@ -125,7 +150,18 @@ class WriterLock:
 
 def lock_holder(out: str | Path) -> str | None:
     """Who holds the writer lock of ``out`` ("pid 123 on host, since ..."), or None when no
-    process does. Never creates the lock file."""
+    process does. Never creates the lock file.
+
+    Parameters
+    ----------
+    out : str or Path
+        The run file.
+
+    Returns
+    -------
+    str or None
+        The holder's description.
+    """
     path = lock_path(out)
     try:
         fd = os.open(path, os.O_RDONLY)
