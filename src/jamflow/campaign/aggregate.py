@@ -51,7 +51,18 @@ _FALSE = {"false", "0", "0.0", "no"}
 
 def with_modes(frames: pd.DataFrame) -> pd.DataFrame:
     """``frames`` with the :data:`MODE_KEYS` columns (absent or empty = the standard analysis:
-    pseudo_mu and contact_gap NaN, pseudo_rule ""). Returns a copy; the input is not changed."""
+    pseudo_mu and contact_gap NaN, pseudo_rule ""). Returns a copy; the input is not changed.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        A per-frame table (``jamflow analyze`` rows, possibly of many runs).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The copy.
+    """
     df = frames.copy()
     if "analysis_mode" not in df.columns:
         df["analysis_mode"] = STANDARD_MODE
@@ -75,6 +86,21 @@ def unbalanced_mask(frames: pd.DataFrame) -> np.ndarray:
     row concatenated with quasi-static ones, or an old table) are not flagged, and neither is
     any row when the column is absent. A value that is neither true nor false is an error that
     names it.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        A per-frame table (``jamflow analyze`` rows, possibly of many runs).
+
+    Returns
+    -------
+    (rows,) bool
+        The flagged rows.
+
+    Raises
+    ------
+    ValueError
+        If ``force_balanced`` holds a value that is neither true nor false.
     """
     n = len(frames)
     if "force_balanced" not in frames.columns or n == 0:
@@ -99,6 +125,18 @@ def unsheared_mask(frames: pd.DataFrame, by: str) -> np.ndarray:
     is the prepared packing, not a state of shear at the run's rate, so it lies in no Z_mu,
     Z_NR or Z bin (it stays the strain-0 point of the curves against strain). Quasi-static
     frame 0 is a relaxed state like every other frame and is binned.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        A per-frame table (``jamflow analyze`` rows, possibly of many runs).
+    by : str
+        The binning variable.
+
+    Returns
+    -------
+    (rows,) bool
+        The rows in no bin.
     """
     n = len(frames)
     if by == "strain" or n == 0 or "strain" not in frames.columns:
@@ -110,7 +148,20 @@ def unsheared_mask(frames: pd.DataFrame, by: str) -> np.ndarray:
 
 def balanced_frames(frames: pd.DataFrame, include_unbalanced: bool = False) -> pd.DataFrame:
     """The frames an aggregate or figure uses: without the unbalanced quasi-static ones unless
-    ``include_unbalanced``. ``attrs['n_unbalanced']`` holds how many were left out."""
+    ``include_unbalanced``. ``attrs['n_unbalanced']`` holds how many were left out.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        A per-frame table (``jamflow analyze`` rows, possibly of many runs).
+    include_unbalanced : bool
+        Keep the quasi-static frames that are not force balanced.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The frames kept.
+    """
     drop = np.zeros(len(frames), bool) if include_unbalanced else unbalanced_mask(frames)
     out = frames.loc[~drop]
     out.attrs = dict(frames.attrs)
@@ -150,6 +201,29 @@ def bin_frames(
 
     A bin where a quantity is NaN in every frame has no row for it. Frames without a ``seed``
     column count as one seed.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        A per-frame table (``jamflow analyze`` rows, possibly of many runs).
+    by : str
+        The column to bin by (``Z_mu``, ``strain``...).
+    bin_width : float
+        Bin width, > 0.
+    quantities : iterable of str, optional
+        Columns to average; default every numeric column but the identifying ones
+    (``ID_COLUMNS``) and ``by``.
+    group_keys : iterable of str
+        Columns that identify a curve (set, protocol, rate, analysis...).
+    include_unbalanced : bool
+        Keep the quasi-static frames that are not force balanced.
+
+    Raises
+    ------
+    KeyError
+        If ``by`` or a quantity is not a column.
+    ValueError
+        If ``bin_width`` is not positive.
     """
     if by not in frames.columns:
         raise KeyError(f"cannot bin by {by!r}: no such column in the per-frame table")
@@ -230,7 +304,22 @@ def bin_frames(
 def aggregate(
     frames: pd.DataFrame, bin_widths: Mapping[str, float], *, include_unbalanced: bool = False
 ) -> pd.DataFrame:
-    """Bin by every variable in ``bin_widths`` (e.g. ``{"Z_mu": 0.1, "strain": 0.01}``)."""
+    """Bin by every variable in ``bin_widths`` (e.g. ``{"Z_mu": 0.1, "strain": 0.01}``).
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        A per-frame table (``jamflow analyze`` rows, possibly of many runs).
+    bin_widths : mapping of str to float
+        Binning variable -> bin width.
+    include_unbalanced : bool
+        Keep the quasi-static frames that are not force balanced.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The long tables of :func:`bin_frames`, concatenated.
+    """
     parts = [
         bin_frames(frames, by, w, include_unbalanced=include_unbalanced)
         for by, w in bin_widths.items()
@@ -248,6 +337,20 @@ def left_out_table(
 
     One row per (group, by) of :data:`LEFT_OUT_COLUMNS`; a group whose frames were all left
     out still has its rows, so the count is never lost with the frames.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        A per-frame table (``jamflow analyze`` rows, possibly of many runs).
+    bys : iterable of str
+        The binning variables.
+    include_unbalanced : bool
+        Keep the quasi-static frames that are not force balanced.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The counts.
     """
     df = with_modes(frames)
     if df.empty:
@@ -304,6 +407,29 @@ def maxwell_window(frames: pd.DataFrame, by: str, z_iso: float,
     ``n_below`` / ``n_above`` (by < z_iso, >= z_iso), ``n_both`` (frames with both),
     ``n_both_below``, ``n_both_above`` and ``fraction = n_both / n_window`` (NaN for an empty
     window), and ``n_seeds`` with a frame in the window.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        A per-frame table (``jamflow analyze`` rows, possibly of many runs).
+    by : str
+        The coordination column (``Z_mu``).
+    z_iso : float
+        Its isostatic value.
+    half_width : float
+        Half width of the window around ``z_iso``.
+    group_keys : iterable of str
+        Columns that identify a curve.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per group.
+
+    Raises
+    ------
+    KeyError
+        If a needed column is missing.
     """
     for col in (by, "n_redundant", "n_floppy"):
         if col not in frames.columns:
@@ -340,14 +466,40 @@ def maxwell_window(frames: pd.DataFrame, by: str, z_iso: float,
 
 def truthy(values) -> np.ndarray:
     """(rows,) bool of a flag column that may have been read back from CSV as text, numbers
-    or bools: true/1/yes are True, everything else (false, NaN, empty) False."""
+    or bools: true/1/yes are True, everything else (false, NaN, empty) False.
+
+    Parameters
+    ----------
+    values : array-like
+        The column.
+
+    Returns
+    -------
+    (rows,) bool
+        True where the value is true.
+    """
     text = pd.Series(values).astype(str).str.strip().str.lower()
     return text.isin(_TRUE).to_numpy()
 
 
 def crosses_isostatic(run: pd.DataFrame, lo: float = 2.9, hi: float = 3.1) -> bool:
     """Whether a run's ``Z_mu`` is below ``lo`` at some strain and above ``hi`` at a later one
-    (its frames with NaN Z_mu, e.g. not analysed, skipped)."""
+    (its frames with NaN Z_mu, e.g. not analysed, skipped).
+
+    Parameters
+    ----------
+    run : pandas.DataFrame
+        Rows of one run (columns ``strain Z_mu``).
+    lo : float
+        The Z_mu to start below.
+    hi : float
+        The Z_mu to reach later.
+
+    Returns
+    -------
+    bool
+        The run crosses.
+    """
     run = run.sort_values("strain")
     z = pd.to_numeric(run["Z_mu"], errors="coerce").to_numpy(float)
     below = np.flatnonzero(z < lo)
@@ -361,7 +513,18 @@ def pseudo_frictional_summary(frames: pd.DataFrame) -> pd.DataFrame:
     balanced network exists for) and ``mobilizing`` (frames with n_m > 0); the isostatic
     window of :func:`maxwell_window` (``window``, ``both``, ``fraction``); ``seeds`` and
     ``seeds_crossing`` (seeds whose Z_mu goes from below 2.9 to above 3.1 with strain,
-    :func:`crosses_isostatic`)."""
+    :func:`crosses_isostatic`).
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        A per-frame table (``jamflow analyze`` rows, possibly of many runs).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per pseudo-frictional analysis.
+    """
     pseudo = with_modes(frames)
     pseudo = pseudo[pseudo.analysis_mode == "pseudo_frictional"]
     keys = ["set", "pseudo_mu", "contact_gap", "pseudo_rule"]

@@ -100,7 +100,24 @@ RUN_FILE_BYTES = 40_000
 def frame_bytes(n: int, contacts_per_particle: float = CONTACTS_PER_PARTICLE,
                 store_forces: bool = False, overhead: bool = True) -> float:
     """Bytes of one kept frame of ``n`` particles and ``contacts_per_particle * n`` contacts
-    (``overhead=False``: its arrays only)."""
+    (``overhead=False``: its arrays only).
+
+    Parameters
+    ----------
+    n : int
+        Particles.
+    contacts_per_particle : float
+        Contacts per particle of a frame.
+    store_forces : bool
+        The frame stores per-atom forces and torques.
+    overhead : bool
+        Add HDF5's per-frame overhead.
+
+    Returns
+    -------
+    float
+        Bytes.
+    """
     per_particle = lean_bytes_per_row("particles", n)
     extra = FRAME_OVERHEAD_BYTES if overhead else 0
     if store_forces:
@@ -112,14 +129,55 @@ def frame_bytes(n: int, contacts_per_particle: float = CONTACTS_PER_PARTICLE,
 
 def frame_bytes_v1(n: int, contacts_per_particle: float = CONTACTS_PER_PARTICLE,
                    overhead: bool = True) -> float:
-    """The same frame in the old layout (format_version 1): 14 and 9 eight-byte columns."""
+    """The same frame in the old layout (format_version 1): 14 and 9 eight-byte columns.
+
+    Parameters
+    ----------
+    n : int
+        Particles.
+    contacts_per_particle : float
+        Contacts per particle of a frame.
+    overhead : bool
+        Add HDF5's per-frame overhead.
+
+    Returns
+    -------
+    float
+        Bytes.
+    """
     extra = FRAME_OVERHEAD_BYTES_V1 if overhead else 0
     return extra + n * 14 * 8 + contacts_per_particle * n * 9 * 8
 
 
 @dataclass(frozen=True)
 class EntryCost:
-    """Cost of one campaign entry (all its rates and seeds)."""
+    """Cost of one campaign entry (all its rates and seeds).
+
+    Attributes
+    ----------
+    name : str
+        Entry name.
+    protocol : str
+        ``quasistatic`` or ``finite_rate``.
+    n_particles : int
+        N of the entry.
+    runs : int
+        Runs (rates x seeds).
+    frames_per_run : int
+        Frames of each run.
+    kept_per_run : int
+        Frames of each run whose arrays are stored.
+    cpu_hours : float
+        LAMMPS core-hours: simulations and packings.
+    frame_hours : float
+        jamflow core-hours: dump conversion and the analysis of every frame.
+    wall_hours_per_run : float
+        The longest simulate job of the entry (hours).
+    disk_bytes : float
+        Run files and packings.
+    frames : int
+        ``runs * frames_per_run``.
+    """
 
     name: str
     protocol: str
@@ -145,7 +203,23 @@ def _kept_frames(n_frames: int, store_every: int) -> int:
 
 @dataclass(frozen=True)
 class RunCost:
-    """One run (one rate and seed) of an entry."""
+    """One run (one rate and seed) of an entry.
+
+    Attributes
+    ----------
+    n_frames : int
+        Frames of the run.
+    kept_frames : int
+        Frames whose arrays are stored.
+    lammps_seconds : float
+        LAMMPS core-seconds (on one core; divide by ranks for wall time).
+    in_job_seconds : float
+        jamflow inside the simulate job: dump conversion, thinned rows.
+    analyse_seconds : float
+        jamflow's analysis of one frame, every variant of the entry.
+    disk_bytes : float
+        The run file.
+    """
 
     n_frames: int
     kept_frames: int
@@ -158,7 +232,20 @@ class RunCost:
 def damping_implementation(entry: Entry, plugin: bool | None = None) -> str:
     """The key of :data:`DAMPING_SPEEDS` that prices ``entry``'s runs: quasi-static runs and
     absolute damping use native fixes; an affine part uses the plugin when ``plugin`` (None:
-    when ``jamflow.simulate.plugin.expected`` says it will be built), else variables."""
+    when ``jamflow.simulate.plugin.expected`` says it will be built), else variables.
+
+    Parameters
+    ----------
+    entry : Entry
+        The campaign entry.
+    plugin : bool, optional
+        The damping plugin is used; None: as the plugin module expects.
+
+    Returns
+    -------
+    str
+        ``"native"``, ``"plugin"`` or ``"variables"``.
+    """
     p = entry.parameters
     if entry.protocol != "finite_rate" or p["eta"] == 0 \
             or "affine" not in (p["damping"], p["rot_damping"]):
@@ -169,7 +256,20 @@ def damping_implementation(entry: Entry, plugin: bool | None = None) -> str:
 
 
 def speed_of(entry: Entry, atom_steps_per_second: float | None) -> float:
-    """``atom_steps_per_second`` when given, else the entry's damping implementation's."""
+    """``atom_steps_per_second`` when given, else the entry's damping implementation's.
+
+    Parameters
+    ----------
+    entry : Entry
+        The campaign entry.
+    atom_steps_per_second : float or None
+        A measured speed (atom-steps/s per core).
+
+    Returns
+    -------
+    float
+        The speed to price with.
+    """
     if atom_steps_per_second is not None:
         return atom_steps_per_second
     return DAMPING_SPEEDS[damping_implementation(entry)][0]
@@ -179,7 +279,26 @@ def run_cost(entry: Entry, rate: float, atom_steps_per_second: float | None = No
              relax_steps: float = RELAX_STEPS_PER_FRAME,
              contacts_per_particle: float = CONTACTS_PER_PARTICLE) -> RunCost:
     """The cost model of the module docstring for one run of ``entry`` at ``rate``; LAMMPS at
-    ``atom_steps_per_second`` per core (None: :func:`speed_of` the entry's damping)."""
+    ``atom_steps_per_second`` per core (None: :func:`speed_of` the entry's damping).
+
+    Parameters
+    ----------
+    entry : Entry
+        The campaign entry.
+    rate : float
+        Shear rate of the run (1/τ; 0 quasi-static).
+    atom_steps_per_second : float, optional
+        LAMMPS speed per core (atom-steps/s); None: :func:`speed_of` the entry's damping.
+    relax_steps : float
+        MD steps of relaxation per quasi-static frame.
+    contacts_per_particle : float
+        Contacts per particle of a frame.
+
+    Returns
+    -------
+    RunCost
+        The run's cost.
+    """
 
     atom_steps_per_second = speed_of(entry, atom_steps_per_second)
     p = entry.parameters
@@ -215,6 +334,24 @@ def run_cost(entry: Entry, rate: float, atom_steps_per_second: float | None = No
 def entry_cost(entry: Entry, atom_steps_per_second: float | None = None,
                relax_steps: float = RELAX_STEPS_PER_FRAME,
                contacts_per_particle: float = CONTACTS_PER_PARTICLE) -> EntryCost:
+    """The cost of all runs of ``entry`` (every rate and seed) and its packings.
+
+    Parameters
+    ----------
+    entry : Entry
+        The campaign entry.
+    atom_steps_per_second : float, optional
+        LAMMPS speed per core (atom-steps/s); None: :func:`speed_of` the entry's damping.
+    relax_steps : float
+        MD steps of relaxation per quasi-static frame.
+    contacts_per_particle : float
+        Contacts per particle of a frame.
+
+    Returns
+    -------
+    EntryCost
+        The entry's cost.
+    """
     atom_steps_per_second = speed_of(entry, atom_steps_per_second)
     p = entry.parameters
     ps = ParameterSet(name=entry.set, **p)
@@ -241,7 +378,18 @@ def entry_cost(entry: Entry, atom_steps_per_second: float | None = None,
 def alternative_dt(entry: Entry) -> tuple[str, float] | None:
     """The other time step of a finite-rate entry, as (``dt`` option, value): the timestep
     study's converged dt for an entry at the set's own dt (when a study covers the set), Table
-    I's dt for an entry at another; None for quasi-static entries or when there is none."""
+    I's dt for an entry at another; None for quasi-static entries or when there is none.
+
+    Parameters
+    ----------
+    entry : Entry
+        The campaign entry.
+
+    Returns
+    -------
+    tuple of (str, float) or None
+        The ``dt`` option and its value.
+    """
     if entry.protocol != "finite_rate":
         return None
     if entry.dt_option != "table":
@@ -254,7 +402,20 @@ def alternative_dt(entry: Entry) -> tuple[str, float] | None:
 
 
 def at_dt(entry: Entry, dt: float) -> Entry:
-    """``entry`` with its runs at time step ``dt``."""
+    """``entry`` with its runs at time step ``dt``.
+
+    Parameters
+    ----------
+    entry : Entry
+        The campaign entry.
+    dt : float
+        Time step (τ).
+
+    Returns
+    -------
+    Entry
+        A copy with ``parameters["dt"] = dt``.
+    """
     import dataclasses
 
     return dataclasses.replace(entry, parameters={**entry.parameters, "dt": dt},
@@ -264,7 +425,24 @@ def at_dt(entry: Entry, dt: float) -> Entry:
 def entry_notes(entry: Entry, cost: EntryCost, atom_steps_per_second: float | None = None,
                 **kw) -> str:
     """One line per entry under the table: its dt, the cost at the other dt, and the damping
-    (and speed) it was priced with."""
+    (and speed) it was priced with.
+
+    Parameters
+    ----------
+    entry : Entry
+        The campaign entry.
+    cost : EntryCost
+        Its cost (:func:`entry_cost`).
+    atom_steps_per_second : float, optional
+        LAMMPS speed per core (atom-steps/s); None: :func:`speed_of` the entry's damping.
+    **kw
+        Further keywords of :func:`entry_cost`.
+
+    Returns
+    -------
+    str
+        The note.
+    """
     key = damping_implementation(entry)
     speed = speed_of(entry, atom_steps_per_second)
     what = (f"{speed:.3g} atom-steps/s per core" if atom_steps_per_second is not None
@@ -279,11 +457,36 @@ def entry_notes(entry: Entry, cost: EntryCost, atom_steps_per_second: float | No
 
 
 def campaign_costs(campaign: Campaign, **kw) -> list[EntryCost]:
+    """:func:`entry_cost` of every entry of a campaign.
+
+    Parameters
+    ----------
+    campaign : Campaign
+        The campaign.
+    **kw
+        Keywords of :func:`entry_cost`.
+
+    Returns
+    -------
+    list of EntryCost
+        One per entry, in config order.
+    """
     return [entry_cost(e, **kw) for e in campaign.entries.values()]
 
 
 def human_bytes(b: float) -> str:
-    """``1.2 GB`` style (powers of 1000)."""
+    """``1.2 GB`` style (powers of 1000).
+
+    Parameters
+    ----------
+    b : float
+        Bytes.
+
+    Returns
+    -------
+    str
+        The size with its unit.
+    """
     for unit in ("B", "kB", "MB", "GB", "TB", "PB"):
         if abs(b) < 1000 or unit == "PB":
             return f"{b:.3g} {unit}" if unit != "B" else f"{b:.0f} B"
@@ -292,7 +495,18 @@ def human_bytes(b: float) -> str:
 
 
 def format_table(costs: list[EntryCost]) -> str:
-    """The per-entry table and the total, as text."""
+    """The per-entry table and the total, as text.
+
+    Parameters
+    ----------
+    costs : list of EntryCost
+        The entries' costs.
+
+    Returns
+    -------
+    str
+        The table.
+    """
     head = (f"{'entry':<8} {'protocol':<12} {'N':>6} {'runs':>5} {'frames/run':>10} "
             f"{'kept/run':>8} {'frames':>9} {'CPU h':>10} {'frames h':>9} {'wall h/run':>10} "
             f"{'disk':>10}")
@@ -318,6 +532,25 @@ def _hours(h: float) -> str:
 
 
 def check_positive(name: str, value: float) -> float:
+    """Validate a positive number (a command-line option).
+
+    Parameters
+    ----------
+    name : str
+        The option's name, for the message.
+    value : float
+        Its value.
+
+    Returns
+    -------
+    float
+        ``value``.
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is not positive.
+    """
     if not (value > 0 and math.isfinite(value)):
         raise ValueError(f"{name} must be a positive number, got {value!r}")
     return value

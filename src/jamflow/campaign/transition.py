@@ -33,8 +33,10 @@ def crossing(z: np.ndarray, p: np.ndarray, level: float, width: float) -> float:
 
     Parameters
     ----------
-    z, p : (M,) float arrays
-        Z_mu and P_inf of M frames (NaN rows are ignored).
+    z : (M,) float
+        Z_mu of M frames (NaN rows are ignored).
+    p : (M,) float
+        P_inf of the same frames.
     level : float
         The level of P_inf.
     width : float
@@ -66,7 +68,20 @@ def crossing(z: np.ndarray, p: np.ndarray, level: float, width: float) -> float:
 
 
 def curve_numbers(frames: pd.DataFrame, width: float) -> dict[str, float]:
-    """Crossings ``Z0.2``, ``Z0.5``, ``Z0.8`` and ``width`` (Z0.8 - Z0.2) of the pooled curve."""
+    """Crossings ``Z0.2``, ``Z0.5``, ``Z0.8`` and ``width`` (Z0.8 - Z0.2) of the pooled curve.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        Per-frame rows of one curve (columns ``Z_mu P_inf``), all seeds pooled.
+    width : float
+        Bin width in Z_mu.
+
+    Returns
+    -------
+    dict of str to float
+        ``Z0.2``, ``Z0.5``, ``Z0.8`` and ``width``; NaN where the curve never reaches a level.
+    """
     z, p = frames["Z_mu"].to_numpy(float), frames["P_inf"].to_numpy(float)
     out = {f"Z{level:g}": crossing(z, p, level, width) for level in LEVELS}
     out["width"] = out["Z0.8"] - out["Z0.2"]
@@ -86,6 +101,18 @@ def jackknife(frames: pd.DataFrame, width: float) -> dict[str, tuple[float, floa
 
     The error is NaN with fewer than two seeds, or where a leave-one-out curve never reaches
     a level.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        Per-frame rows of one curve (columns ``seed Z_mu P_inf``).
+    width : float
+        Bin width in Z_mu.
+
+    Returns
+    -------
+    dict of str to tuple of float
+        Number name -> (value, error).
     """
     full = curve_numbers(frames, width)
     seeds = sorted(frames["seed"].unique())
@@ -99,6 +126,21 @@ class Difference:
 
     ``paired`` says whether the two share every seed (then the jackknife leaves one seed out
     of both at once, keeping their correlation); otherwise the two errors add in quadrature.
+
+    Attributes
+    ----------
+    a : float
+        The number of the first curve.
+    b : float
+        The number of the second curve.
+    difference : float
+        ``a - b``.
+    error : float
+        Jackknife error of the difference.
+    paired : bool
+        The two curves share every seed.
+    significance : float
+        ``difference / error``.
     """
 
     a: float
@@ -116,7 +158,24 @@ class Difference:
 
 
 def compare(a: pd.DataFrame, b: pd.DataFrame, key: str, width: float) -> Difference:
-    """Compare the number ``key`` (e.g. ``"width"``) of the curves of frames ``a`` and ``b``."""
+    """Compare the number ``key`` (e.g. ``"width"``) of the curves of frames ``a`` and ``b``.
+
+    Parameters
+    ----------
+    a : pandas.DataFrame
+        Per-frame rows of the first curve.
+    b : pandas.DataFrame
+        Per-frame rows of the second curve.
+    key : str
+        A number of :func:`curve_numbers`.
+    width : float
+        Bin width in Z_mu.
+
+    Returns
+    -------
+    Difference
+        The two values and their difference with its error.
+    """
     va, vb = curve_numbers(a, width)[key], curve_numbers(b, width)[key]
     seeds_a, seeds_b = set(a["seed"].unique()), set(b["seed"].unique())
     if seeds_a == seeds_b:
@@ -131,6 +190,13 @@ def compare(a: pd.DataFrame, b: pd.DataFrame, key: str, width: float) -> Differe
 
 def first_rise(frames: pd.DataFrame, level: float = 0.0) -> pd.DataFrame:
     """Per seed: the first sheared frame (in strain order) with P_inf above ``level``.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        Per-frame rows of one curve (columns ``seed strain Z_mu P_inf``).
+    level : float
+        The level P_inf must exceed.
 
     Returns
     -------
@@ -157,7 +223,20 @@ def first_rise(frames: pd.DataFrame, level: float = 0.0) -> pd.DataFrame:
 
 
 def mean_and_sem(values) -> tuple[float, float]:
-    """Mean and standard error of the finite ``values`` (SEM NaN for fewer than two)."""
+    """Mean and standard error of the finite ``values`` (SEM NaN for fewer than two).
+
+    Parameters
+    ----------
+    values : array-like of float
+        The values; NaN and inf are left out.
+
+    Returns
+    -------
+    mean : float
+        Their mean (NaN if none).
+    sem : float
+        Standard error of the mean, ``std(ddof=1) / sqrt(n)``.
+    """
     v = np.asarray(values, float)
     v = v[np.isfinite(v)]
     if v.size == 0:
