@@ -24,6 +24,22 @@ def finish_run(run: RunPlan, start: Start, frames: FrameCollector,
     ``stopped_by``: the exception that stopped LAMMPS (a :class:`SimulationError`, a failed
     frame, Ctrl-C), or None when it exited cleanly; a clean exit with fewer frames than
     planned raises :class:`SimulationError`.
+
+    Parameters
+    ----------
+    run : RunPlan
+        The plan.
+    start : Start
+        The started run.
+    frames : FrameCollector
+        Its frame collector.
+    stopped_by : BaseException, optional
+        What stopped LAMMPS.
+
+    Raises
+    ------
+    SimulationError
+        If LAMMPS exited cleanly before the last frame.
     """
     writer = start.writer
     if stopped_by is not None:

@@ -44,7 +44,18 @@ QS_MARKER_FIELDS = ("relax_time",)
 
 
 def read_markers(path: Path) -> dict[int, dict[str, Any]]:
-    """Complete ``FRAME`` lines of ``frames.txt`` by frame index (the last one of an index wins)."""
+    """Complete ``FRAME`` lines of ``frames.txt`` by frame index (the last one of an index wins).
+
+    Parameters
+    ----------
+    path : Path
+        ``frames.txt`` of the work directory.
+
+    Returns
+    -------
+    dict of int to dict
+        Frame index -> the marker's numbers.
+    """
     out: dict[int, dict[str, Any]] = {}
     if not path.exists():
         return out
@@ -75,6 +86,19 @@ class FrameCollector:
     :meth:`collect` is called while LAMMPS runs (``finished=False``) and once after it stopped
     (``finished=True``); ``next_frame`` is the first frame not yet stored, and
     ``unbalanced`` lists the quasi-static frames that are not in force balance.
+
+    Parameters
+    ----------
+    run : RunPlan
+        The plan.
+    writer : RunWriter
+        The open run file.
+    first_frame : int
+        The first frame LAMMPS writes.
+    progress : bool
+        Show a progress bar.
+    keep_files : bool
+        Keep the dumps and restart files of stored frames.
     """
 
     def __init__(self, run: RunPlan, writer: RunWriter, first_frame: int,
@@ -94,7 +118,13 @@ class FrameCollector:
         return self.next_frame == self.run.frames.n_frames
 
     def collect(self, finished: bool) -> None:
-        """Store every frame whose marker, dumps and restart file are complete."""
+        """Store every frame whose marker, dumps and restart file are complete.
+
+        Parameters
+        ----------
+        finished : bool
+            LAMMPS has stopped (the last frames are complete or never will be).
+        """
         plan, workdir = self.run.frames, self.run.workdir
         markers = read_markers(workdir / "frames.txt")
         while self.next_frame < plan.n_frames:
@@ -139,7 +169,28 @@ class FrameCollector:
 def read_frame(workdir: Path, tag: str, k: int, marker: dict[str, Any],
                ps: ParameterSet, strain_per_step: float = 0.0) -> FrameData:
     """Frame k from its dumps, with the marker's numbers and the force balance in its meta
-    (``strain_per_step``: the box strain of one MD step, rate * dt; 0 at rest)."""
+    (``strain_per_step``: the box strain of one MD step, rate * dt; 0 at rest).
+
+    Parameters
+    ----------
+    workdir : Path
+        The LAMMPS work directory.
+    tag : str
+        The frame's file tag (:meth:`Plan.frame_tag <jamflow.simulate.plan.Plan.frame_tag>`).
+    k : int
+        Frame number.
+    marker : dict
+        Its marker from ``frames.txt``.
+    ps : ParameterSet
+        The run's parameter set.
+    strain_per_step : float
+        Box strain of one MD step.
+
+    Returns
+    -------
+    FrameData
+        The frame.
+    """
     atoms = next(read_dump(workdir / "frames" / f"atoms.{tag}.dump"))
     contacts = next(read_dump(workdir / "frames" / f"contacts.{tag}.dump"))
     meta = {key: val for key, val in marker.items() if key not in ("index", "strain")}
@@ -171,6 +222,24 @@ class FrameStore:
     :func:`~jamflow.simulate.plan.check_storage`);
     thinned frames keep one row per string. ``store_forces`` keeps LAMMPS's per-atom force and
     torque in the kept frames (otherwise they are recomputed from the contacts on load).
+
+    Parameters
+    ----------
+    writer : RunWriter
+        The open run file.
+    n_frames : int
+        Frames the run will have (the last is always kept).
+    store_every : int
+        Keep the arrays of every ``store_every``-th frame.
+    row_analyses : sequence of str
+        ``jamflow analyze`` option strings whose rows thinned frames keep.
+    store_forces : bool
+        Keep per-atom forces and torques.
+
+    Raises
+    ------
+    ValueError
+        As :func:`~jamflow.simulate.plan.check_storage`.
     """
 
     def __init__(self, writer: RunWriter, n_frames: int, store_every: int = 1,
@@ -185,7 +254,18 @@ class FrameStore:
         self.attrs = writer.attrs
 
     def keeps(self, k: int) -> bool:
-        """Whether frame ``k`` keeps its particles and contacts."""
+        """Whether frame ``k`` keeps its particles and contacts.
+
+        Parameters
+        ----------
+        k : int
+            Frame number.
+
+        Returns
+        -------
+        bool
+            Frame ``k`` keeps its arrays.
+        """
         return k % self.store_every == 0 or k >= self.last
 
     def __call__(self, frame: FrameData) -> None:

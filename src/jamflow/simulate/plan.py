@@ -23,7 +23,23 @@ DEFAULT_RATE = 5e-4
 
 @dataclass(frozen=True)
 class Plan:
-    """How many frames, and how far apart (strain and, for finite rate, steps)."""
+    """How many frames, and how far apart (strain and, for finite rate, steps).
+
+    Attributes
+    ----------
+    protocol : str
+        ``quasistatic`` or ``finite_rate``.
+    rate : float
+        Shear rate (1/τ; 0 quasi-static).
+    frame_strain : float
+        Strain between frames (at a finite rate: a whole number of MD steps).
+    frame_steps : int
+        Finite rate: MD steps between frames; quasi-static: 0.
+    n_frames : int
+        Frames, including frame 0 at zero strain.
+    strain_max : float
+        Target strain.
+    """
 
     protocol: str
     rate: float
@@ -33,18 +49,69 @@ class Plan:
     strain_max: float
 
     def frame_tag(self, k: int, step: int) -> str:
-        """The name part of frame k's dump and restart files."""
+        """The name part of frame k's dump and restart files.
+
+        Parameters
+        ----------
+        k : int
+            Frame number.
+        step : int
+            Its MD step.
+
+        Returns
+        -------
+        str
+            The step (finite rate) or the frame number (quasi-static).
+        """
         return str(step) if self.protocol == "finite_rate" else str(k)
 
 
 def restart_tag(path: Path) -> str:
     """The frame tag of a restart file ``restarts/frame.<tag>.restart`` (see
-    :meth:`Plan.frame_tag`)."""
+    :meth:`Plan.frame_tag`).
+
+    Parameters
+    ----------
+    path : Path
+        The restart file.
+
+    Returns
+    -------
+    str
+        Its tag.
+    """
     return path.name[len("frame."):-len(".restart")]
 
 
 def make_plan(ps: ParameterSet, protocol: str, strain_max: float, rate: float | None = None,
               frame_interval: float | None = None) -> Plan:
+    """Lay out a run's frames: how many, and how far apart in strain and MD steps.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    protocol : {"quasistatic", "finite_rate"}
+        The shear protocol.
+    strain_max : float
+        Target strain, ``>= 0``.
+    rate : float, optional
+        Shear rate (1/τ), finite rate only; default ``DEFAULT_RATE``.
+    frame_interval : float, optional
+        Strain between frames; default ``ps.delta_gamma``. At a finite rate rounded to whole MD
+        steps.
+
+    Returns
+    -------
+    Plan
+        The frames.
+
+    Raises
+    ------
+    ValueError
+        If the protocol is unknown, ``strain_max`` negative, the interval or rate not positive,
+        the interval below one MD step, or a rate given for quasi-static shear.
+    """
     if protocol not in PROTOCOLS:
         raise ValueError(f"protocol must be one of {', '.join(PROTOCOLS)}, got {protocol!r}")
     if not strain_max >= 0:
@@ -83,6 +150,35 @@ class RunPlan:
     (:class:`jamflow.simulate.frames.FrameCollector`) and finished
     (:func:`jamflow.simulate.finish.finish_run`), in that order, by
     :func:`jamflow.simulate.run.simulate`.
+
+    Attributes
+    ----------
+    params : ParameterSet
+        The resolved parameter set.
+    seed : int
+        The run's seed.
+    frames : Plan
+        Its frames.
+    out : Path
+        The run file.
+    packing : Path or None
+        A prepared packing to shear.
+    store_every : int
+        Keep the arrays of every ``store_every``-th frame.
+    row_analyses : tuple of str
+        Analysis option strings whose rows thinned frames keep.
+    store_forces : bool
+        Store per-atom forces and torques.
+    ranks : int
+        MPI ranks of LAMMPS.
+    mpi_launcher : str
+        The MPI launcher.
+    lmp : str or None
+        The LAMMPS executable (None: ``lmp`` of the venv or PATH).
+    workdir : Path
+        Where LAMMPS runs: ``run.h5`` -> ``run.lammps/``.
+    label : str
+        The run's name in progress lines and errors.
     """
 
     params: ParameterSet
@@ -111,7 +207,55 @@ class RunPlan:
               mpi_launcher: str = "mpirun", lmp: str | None = None) -> RunPlan:
         """Resolve the set (a name looked up with ``overrides``/``extra_sets``, ``N`` a
         shortcut for ``overrides["N"]``, or a :class:`ParameterSet`), lay out the frames and
-        check the seed and the storage options; every error names the option."""
+        check the seed and the storage options; every error names the option.
+
+        Parameters
+        ----------
+        param_set : str or ParameterSet
+            A set by name, or a parameter set.
+        seed : int
+            Seed, ``0 .. 10**7``.
+        protocol : {"quasistatic", "finite_rate"}
+            The shear protocol.
+        strain_max : float
+            Target strain.
+        out : str or Path
+            The run file.
+        rate : float, optional
+            Shear rate (1/τ), finite rate only.
+        frame_interval : float, optional
+            Strain between frames.
+        N : int, optional
+            Number of disks (``overrides["N"]``).
+        overrides : dict, optional
+            Parameter values replacing the set's.
+        extra_sets : dict of str to dict, optional
+            Further parameter sets by name.
+        packing : str or Path, optional
+            A prepared packing to shear.
+        store_every : int
+            Keep the arrays of every ``store_every``-th frame.
+        row_analyses : sequence of str
+            Analysis option strings for thinned frames.
+        store_forces : bool
+            Store per-atom forces and torques.
+        ranks : int
+            MPI ranks of LAMMPS.
+        mpi_launcher : str
+            The MPI launcher.
+        lmp : str, optional
+            The LAMMPS executable.
+
+        Returns
+        -------
+        RunPlan
+            The plan.
+
+        Raises
+        ------
+        ValueError
+            If an option is invalid (the message names it).
+        """
         overrides = dict(overrides or {})
         if N is not None:
             overrides["N"] = N
@@ -138,13 +282,40 @@ class RunPlan:
 
 
 def workdir_for(out: str | Path) -> Path:
-    """The LAMMPS work directory of the run file ``out``: ``run.h5`` -> ``run.lammps/``."""
+    """The LAMMPS work directory of the run file ``out``: ``run.h5`` -> ``run.lammps/``.
+
+    Parameters
+    ----------
+    out : str or Path
+        The run file.
+
+    Returns
+    -------
+    Path
+        The work directory.
+    """
     out = Path(out)
     return out.with_name(out.stem + ".lammps")
 
 
 def check_seed(seed: int) -> int:
-    """A run seed is an integer in 0..10^7 (LAMMPS's own seeds are derived from it)."""
+    """A run seed is an integer in 0..10^7 (LAMMPS's own seeds are derived from it).
+
+    Parameters
+    ----------
+    seed : int
+        The seed.
+
+    Returns
+    -------
+    int
+        ``seed`` as an int.
+
+    Raises
+    ------
+    ValueError
+        If it is not an integer in 0..10^7.
+    """
     if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed <= 10_000_000:
         raise ValueError(f"seed must be an integer in 0..10000000, got {seed!r}")
     return seed
@@ -157,6 +328,21 @@ def parse_row_analysis(options: str) -> dict:
     The options are read by ``jamflow analyze``'s own option definitions and mapping
     (:mod:`jamflow.analysis.options`), so a thinned frame's row is made with exactly the
     settings the analyze job of the same options uses.
+
+    Parameters
+    ----------
+    options : str
+        ``jamflow analyze`` options.
+
+    Returns
+    -------
+    dict
+        The keyword arguments.
+
+    Raises
+    ------
+    ValueError
+        If an option is invalid.
     """
     try:
         return parse_analysis_options(options, prog="--row-analysis")
@@ -171,6 +357,24 @@ def check_storage(store_every: int, row_analyses: Sequence[str] = ()) -> list[di
     With ``store_every = k`` a run keeps the arrays of every k-th frame and the last
     (:class:`jamflow.simulate.frames.FrameStore`); the others keep only rows of the analysis
     variants ``row_analyses``, so thinning without one would lose frames to the analysis.
+
+    Parameters
+    ----------
+    store_every : int
+        Keep the arrays of every ``store_every``-th frame, ``>= 1``.
+    row_analyses : sequence of str
+        ``jamflow analyze`` option strings.
+
+    Returns
+    -------
+    list of dict
+        The parsed variants.
+
+    Raises
+    ------
+    ValueError
+        If ``store_every`` is not an integer >= 1, thinning has no variant, or a variant is
+        invalid.
     """
     if not isinstance(store_every, int) or isinstance(store_every, bool) or store_every < 1:
         raise ValueError(f"store_every must be an integer >= 1, got {store_every!r}")

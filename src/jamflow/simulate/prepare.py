@@ -24,6 +24,35 @@ def prepare_packing(
     The packing is a run file with frame 0 only, plus the LAMMPS restart file of that state in
     ``<out stem>.lammps/restarts``; :func:`jamflow.simulate.run.run_simulation` with
     ``packing=out`` shears it (:func:`jamflow.simulate.start.start_from_packing`).
+
+    Parameters
+    ----------
+    param_set : str or ParameterSet
+        A set by name, or a parameter set.
+    seed : int
+        Seed of the packing.
+    out : str or Path
+        The packing's run file.
+    overrides : dict, optional
+        Parameter values replacing the set's.
+    extra_sets : dict of str to dict, optional
+        Further parameter sets by name.
+    overwrite : bool
+        Replace an existing ``out``.
+    progress : bool
+        Report progress on stderr.
+    lmp : str, optional
+        The LAMMPS executable.
+
+    Returns
+    -------
+    Path
+        ``out``.
+
+    Raises
+    ------
+    ValueError
+        As :func:`~jamflow.simulate.run.run_simulation`.
     """
     # a finite-rate run with no strain: frame 0 is the prepared state itself, at step 0, so the
     # shear that starts from it counts strain from step 0 in either protocol

@@ -35,7 +35,19 @@ from jamflow.simulate.plan import Plan, RunPlan, restart_tag, workdir_for
 
 @dataclass
 class Start:
-    """A started run: its open run file, the first frame LAMMPS will write, and the input."""
+    """A started run: its open run file, the first frame LAMMPS will write, and the input.
+
+    Attributes
+    ----------
+    writer : RunWriter
+        The open run file.
+    first_frame : int
+        The first frame LAMMPS will write.
+    input_text : str
+        The LAMMPS input.
+    input_name : str
+        Its file name in the work directory.
+    """
 
     writer: RunWriter
     first_frame: int
@@ -49,6 +61,28 @@ def start_run(run: RunPlan, resume: bool = False, overwrite: bool = False) -> St
     With ``resume`` an existing run file is continued after its last frame (its stored
     parameters must match); without it an existing file is an error unless ``overwrite``.
     Returns None when the run file already holds every frame.
+
+    Parameters
+    ----------
+    run : RunPlan
+        The plan.
+    resume : bool
+        Continue an existing run file.
+    overwrite : bool
+        Start anew over an existing run file.
+
+    Returns
+    -------
+    Start or None
+        The started run, or None when it is complete.
+
+    Raises
+    ------
+    ValueError
+        If the run file exists without ``resume``/``overwrite``, or cannot be resumed (other
+        parameters, a missing restart file), or the packing does not fit.
+    FileNotFoundError
+        If the packing is missing.
     """
     if run.out.exists() and not resume and not overwrite:
         raise ValueError(f"{run.out} exists: pass resume=True (--resume) to continue it, "
@@ -163,6 +197,24 @@ def start_from_packing(run: RunPlan) -> RunWriter:
     finite-rate run gives it its own streaming profile and the forces of its first step, as a
     fresh run does. The packing must agree with the run on :data:`PREPARATION_FIELDS`, the
     preparation's time step and the seed.
+
+    Parameters
+    ----------
+    run : RunPlan
+        The plan, with ``run.packing`` set.
+
+    Returns
+    -------
+    RunWriter
+        The writer of the new run file.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the packing is missing.
+    ValueError
+        If its restart file is missing, it was prepared with other parameters or another seed,
+        or it holds no frame.
     """
     packing, ps, seed = run.packing, run.params, run.seed
     if not packing.exists():
@@ -196,7 +248,18 @@ def start_from_packing(run: RunPlan) -> RunWriter:
 
 
 def packing_restart(packing: Path) -> Path:
-    """The restart file of a prepared packing's frame 0."""
+    """The restart file of a prepared packing's frame 0.
+
+    Parameters
+    ----------
+    packing : Path
+        The packing's run file.
+
+    Returns
+    -------
+    Path
+        The restart file (which may not exist).
+    """
     return workdir_for(packing) / "restarts" / "frame.0.restart"
 
 
@@ -212,7 +275,20 @@ PREPARATION_FIELDS = ("N", "phi", "rho", "d_small", "diameter_ratio", "k_n", "sk
 def preparation_mismatch(attrs: dict[str, Any], ps: ParameterSet) -> list[str]:
     """How a packing's run attributes (``params``, ``preparation``) and ``ps`` differ in what
     the preparation depends on, as ``"field stored != wanted"``. A packing from before the
-    preparation had its own time step was prepared at its ``dt``."""
+    preparation had its own time step was prepared at its ``dt``.
+
+    Parameters
+    ----------
+    attrs : dict
+        The packing's run attributes.
+    ps : ParameterSet
+        The run's parameter set.
+
+    Returns
+    -------
+    list of str
+        The differences (empty: the packing fits).
+    """
     stored = attrs.get("params", {})
     out = [f"{k} {stored.get(k)!r} != {getattr(ps, k)!r}" for k in PREPARATION_FIELDS
            if stored.get(k) != getattr(ps, k)]
@@ -236,7 +312,26 @@ def _fresh(run: RunPlan) -> Start:
 # ------------------------------------------------------- what the run file records of its run
 def run_attrs(ps: ParameterSet, seed: int, plan: Plan, workdir: Path, **extra: Any
               ) -> dict[str, Any]:
-    """The attributes a new run file starts with; ``extra`` adds or replaces entries."""
+    """The attributes a new run file starts with; ``extra`` adds or replaces entries.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    seed : int
+        The run's seed.
+    plan : Plan
+        Its frames.
+    workdir : Path
+        Its LAMMPS work directory.
+    **extra
+        Entries to add or replace.
+
+    Returns
+    -------
+    dict
+        The attributes.
+    """
     attrs = {
         "params": ps.to_dict(),
         "set_name": ps.name,
@@ -268,7 +363,18 @@ _FALLBACK = re.compile(r"^# atom-style variables: fix damp/affine is not availab
 def damping_attrs(text: str) -> dict[str, str]:
     """How a LAMMPS input damps (``damping_implementation``: ``plugin`` (fix damp/affine),
     ``variables`` (atom-style, the fallback) or ``native`` (fix viscous alone: absolute
-    damping, or no shear)) and, for the fallback, why (``damping_fallback``, "" otherwise)."""
+    damping, or no shear)) and, for the fallback, why (``damping_fallback``, "" otherwise).
+
+    Parameters
+    ----------
+    text : str
+        The LAMMPS input.
+
+    Returns
+    -------
+    dict of str to str
+        ``damping_implementation`` and ``damping_fallback``.
+    """
     if re.search(r"^fix\s+\S+\s+\S+\s+damp/affine", text, re.MULTILINE):
         impl = "plugin"
     elif "v_dampx" in text or "v_wdamp" in text:
@@ -281,7 +387,15 @@ def damping_attrs(text: str) -> dict[str, str]:
 
 def record_continuation(writer: RunWriter, text: str) -> None:
     """Keep a LAMMPS input that continues the run (a resume, or frame 0 from a packing), and
-    how it damps (:func:`damping_attrs`: a resume may differ from the start)."""
+    how it damps (:func:`damping_attrs`: a resume may differ from the start).
+
+    Parameters
+    ----------
+    writer : RunWriter
+        The run file.
+    text : str
+        The continuing LAMMPS input.
+    """
     inputs = json.loads(writer.h5.attrs.get("lammps_resume_inputs", "[]"))
     writer.set_attrs(lammps_resume_inputs=inputs + [text], status="running",
                      **damping_attrs(text))
