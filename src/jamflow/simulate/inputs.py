@@ -20,7 +20,18 @@ from jamflow.simulate.plugin import damping_plugin, load_command
 
 
 def template_text(name: str) -> str:
-    """The raw text of ``templates/<name>.in``."""
+    """The raw text of ``templates/<name>.in``.
+
+    Parameters
+    ----------
+    name : str
+        Template name, without ``.in``.
+
+    Returns
+    -------
+    str
+        Its text.
+    """
     return resources.files("jamflow").joinpath("templates", f"{name}.in").read_text()
 
 
@@ -28,7 +39,25 @@ _PLACEHOLDER = re.compile(r"@\{(\w+)\}")
 
 
 def render(name: str, **values: Any) -> str:
-    """Fill the ``@{key}`` placeholders of a template; a missing key is an error naming it."""
+    """Fill the ``@{key}`` placeholders of a template; a missing key is an error naming it.
+
+    Parameters
+    ----------
+    name : str
+        Template name, without ``.in``.
+    **values
+        Placeholder -> value.
+
+    Returns
+    -------
+    str
+        The filled template.
+
+    Raises
+    ------
+    KeyError
+        If a placeholder has no value.
+    """
     text = template_text(name)
 
     def sub(m: re.Match) -> str:
@@ -57,6 +86,24 @@ def damping_blocks(ps: ParameterSet, affine: bool, rate: float = 0.0,
     ``rot_damping: affine``. ``plugin``: the compiled ``fix damp/affine``
     (``jamflow.simulate.plugin``), which does the affine parts in one loop; without it
     they are atom-style variables, with the same arithmetic.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    affine : bool
+        The box is sheared at ``rate``.
+    rate : float
+        Shear rate (1/τ).
+    plugin : Path, optional
+        The compiled damping plugin.
+
+    Returns
+    -------
+    translational : str
+        LAMMPS lines of the translational damping.
+    rotational : str
+        LAMMPS lines of the rotational damping.
     """
     g1, g2 = ps.damping_coefficients()
     if g1 == 0:
@@ -122,7 +169,22 @@ def damping_blocks(ps: ParameterSet, affine: bool, rate: float = 0.0,
 def finite_rate_damping(ps: ParameterSet, rate: float) -> tuple[str, str]:
     """The damping blocks of a finite-rate run: with the compiled fix damp/affine when the
     damping has an affine part and the plugin is available (built on first use), else with
-    atom-style variables, and a comment that says why (it is kept with the run's input)."""
+    atom-style variables, and a comment that says why (it is kept with the run's input).
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    rate : float
+        Shear rate (1/τ).
+
+    Returns
+    -------
+    translational : str
+        LAMMPS lines of the translational damping.
+    rotational : str
+        LAMMPS lines of the rotational damping.
+    """
     if "affine" not in (ps.damping, ps.rot_damping) or ps.eta == 0:
         return damping_blocks(ps, affine=True, rate=rate)
     status = damping_plugin()
@@ -150,7 +212,20 @@ def _half_step_spin(ps: ParameterSet) -> str:
 
 
 def model_block(ps: ParameterSet, thermo_every: int = 10000) -> str:
-    """The contact model, integrator, computes and thermo (fresh runs and resumes alike)."""
+    """The contact model, integrator, computes and thermo (fresh runs and resumes alike).
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    thermo_every : int
+        Steps between thermo lines.
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     g1, g2 = ps.damping_coefficients()
     _, rot = damping_blocks(ps, affine=False)
     return render(
@@ -166,6 +241,20 @@ DATA_FILE = "initial.data"
 
 
 def system_block(ps: ParameterSet, seed: int) -> str:
+    """The simulation box, disk types and the initial data file of a fresh run.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    seed : int
+        The run's seed.
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     return render(
         "system", N=ps.N, d_small=float(ps.d_small), d_large=float(ps.d_large),
         phi=float(ps.phi), rho=float(ps.rho), seed=seed, data_file=DATA_FILE,
@@ -174,7 +263,20 @@ def system_block(ps: ParameterSet, seed: int) -> str:
 
 def initial_data(ps: ParameterSet, seed: int) -> str:
     """LAMMPS data file of the random insertion: N/2 small then N/2 large disks, uniform in the
-    square box of side ``ps.box_length`` (numpy's default generator seeded with ``seed``)."""
+    square box of side ``ps.box_length`` (numpy's default generator seeded with ``seed``).
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    seed : int
+        The run's seed.
+
+    Returns
+    -------
+    str
+        The data file's text.
+    """
     import numpy as np
 
     _seeds(seed)
@@ -203,7 +305,18 @@ def initial_data(ps: ParameterSet, seed: int) -> str:
 
 
 def preparation_info(ps: ParameterSet) -> dict[str, Any]:
-    """The preparation protocol as recorded in the run file."""
+    """The preparation protocol as recorded in the run file.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+
+    Returns
+    -------
+    dict
+        ``method`` and the preparation's parameters.
+    """
     return {
         "method": "random insertion at phi, FIRE (frictionless Hookean k_n), "
         + ("frictionless anneal, FIRE" if ps.prep_anneal_steps else "no anneal"),
@@ -216,6 +329,20 @@ def preparation_info(ps: ParameterSet) -> dict[str, Any]:
 
 
 def prepare_block(ps: ParameterSet, seed: int) -> str:
+    """The preparation of an unjammed packing: FIRE, an optional anneal, FIRE.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    seed : int
+        The run's seed.
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     k_half = ps.k_n / 2
     common = dict(prep_ftol=float(ps.prep_ftol), prep_max_iter=ps.prep_max_iter,
                   prep_max_eval=10 * ps.prep_max_iter)
@@ -246,6 +373,20 @@ def frame_dumps(every: int, tag: str, velocities: str = "vx vy omegaz") -> str:
 
     ``velocities``: the three dump columns written as vx, vy and omegaz (per-atom names, or
     e.g. the end-of-step velocities a fix stored).
+
+    Parameters
+    ----------
+    every : int
+        Steps between dumps.
+    tag : str
+        The dump files' tag (a LAMMPS variable expression).
+    velocities : str
+        The columns written as vx, vy and omegaz.
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
     """
     columns = ATOM_COLUMNS.replace("vx vy omegaz", velocities)
     modify = ATOM_MODIFY
@@ -288,6 +429,24 @@ def protocol_block(ps: ParameterSet, plan: Plan, first_frame: int, resume_step: 
 
     ``from_packing``: the restart is a prepared packing (frame 0) rather than a frame of this
     shear, so the velocities are set as at the start of a fresh shear.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    plan : Plan
+        The run's frames.
+    first_frame : int
+        The first frame to write.
+    resume_step : int or None
+        The MD step of the restart (None for a fresh run).
+    from_packing : bool
+        The restart is a prepared packing.
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
     """
     fresh = resume_step is None
     if plan.protocol == "finite_rate":
@@ -326,7 +485,18 @@ def protocol_block(ps: ParameterSet, plan: Plan, first_frame: int, resume_step: 
 
 def at_rest_frame(tag: str) -> str:
     """Zero v and omega and dump the frame ``tag`` without a step (see templates/
-    at_rest_frame.in): the frame is the relaxed state at rest, springs untouched."""
+    at_rest_frame.in): the frame is the relaxed state at rest, springs untouched.
+
+    Parameters
+    ----------
+    tag : str
+        The frame's file tag.
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     return render("at_rest_frame", frame_dumps=frame_dumps(1, tag))
 
 
@@ -343,7 +513,18 @@ def balanced(ps: ParameterSet) -> str:
     relaxer's largest force and torque imbalance) and the model block's computes of the normal
     contact forces (``cfa`` mean, ``cfx`` max, ``cfm`` min): max|F|, max|T| below ``qs_tol``
     and either below ``qs_tol_rel`` x the mean normal contact force (torques: x its product
-    with the small radius) or every contact force below ``qs_tol`` (force-free)."""
+    with the small radius) or every contact force below ``qs_tol`` (force-free).
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+
+    Returns
+    -------
+    str
+        The expression.
+    """
     tol = LAMMPS_TOL_FRACTION * ps.qs_tol
     rel = LAMMPS_TOL_FRACTION * ps.qs_tol_rel
     arm = ps.d_small / 2
@@ -352,7 +533,18 @@ def balanced(ps: ParameterSet) -> str:
 
 
 def unfix(block: str) -> str:
-    """``unfix`` lines for every fix a LAMMPS block defines (a comment when it has none)."""
+    """``unfix`` lines for every fix a LAMMPS block defines (a comment when it has none).
+
+    Parameters
+    ----------
+    block : str
+        LAMMPS lines.
+
+    Returns
+    -------
+    str
+        The ``unfix`` lines.
+    """
     ids = [line.split()[1] for line in block.splitlines() if line.startswith("fix ")]
     return "\n".join(f"unfix           {i}" for i in ids) or "# no fix to remove"
 
@@ -365,7 +557,20 @@ DAMPED_TAIL_TIMES = 5.0
 
 def damped_tail_steps(ps: ParameterSet, dt: float) -> int:
     """Steps (at ``dt``) of the tail of damped dynamics before its convergence test:
-    :data:`DAMPED_TAIL_TIMES` x the longest contact damping time m_eff eta / k."""
+    :data:`DAMPED_TAIL_TIMES` x the longest contact damping time m_eff eta / k.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    dt : float
+        Time step (τ).
+
+    Returns
+    -------
+    int
+        MD steps.
+    """
     m_eff = max(ps.masses) / 2
     times = [m_eff * ps.eta_n / ps.k_n, m_eff * ps.eta_t / ps.k_t if ps.mu > 0 else 0.0]
     return max(1, math.ceil(DAMPED_TAIL_TIMES * max(times) / dt))
@@ -393,25 +598,75 @@ KIT = _Kit()
 
 
 def relax_label(ps: ParameterSet) -> str:
-    """The relaxer's one-line description, as the LAMMPS input states it."""
+    """The relaxer's one-line description, as the LAMMPS input states it.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+
+    Returns
+    -------
+    str
+        The description.
+    """
     return relaxers.get(ps.relax).label
 
 
 def relax_setup(ps: ParameterSet) -> str:
-    """Lines before the frame loop that set up the relaxer ``ps.relax``."""
+    """Lines before the frame loop that set up the relaxer ``ps.relax``.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     return relaxers.get(ps.relax).setup(ps, KIT)
 
 
 def relax_run(ps: ParameterSet, stage: str, dt: float | None = None) -> str:
     """One relaxation of at most ``qs_max_steps`` steps at the time step ``dt`` (default
     ``ps.relax_timestep``), set by the caller; ``stage`` names its labels. Each relaxer sets
-    its own contact law and ends without contact damping (:mod:`jamflow.relaxers`)."""
+    its own contact law and ends without contact damping (:mod:`jamflow.relaxers`).
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    stage : str
+        Name of the relaxation in its labels.
+    dt : float, optional
+        Time step (τ).
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     dt = ps.relax_timestep if dt is None else dt
     return relaxers.get(ps.relax).run(ps, stage, dt, KIT)
 
 
 def qs_step_block(ps: ParameterSet, strain: float) -> str:
-    """One quasi-static strain step (affine ramp with forces off); see templates/qs_step.in."""
+    """One quasi-static strain step (affine ramp with forces off); see templates/qs_step.in.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    strain : float
+        The strain of the step.
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     ramp_rate = strain / (ps.qs_ramp_steps * ps.dt)
     return render("qs_step", frame_strain=float(strain), ramp_rate=float(ramp_rate),
                   qs_ramp_steps=ps.qs_ramp_steps,
@@ -421,7 +676,20 @@ def qs_step_block(ps: ParameterSet, strain: float) -> str:
 def contact_law(ps: ParameterSet, damped: bool = True) -> str:
     """The ``pair_coeff`` of the contact model (eqs. 1-6), with its contact damping or
     without it (eta_n = eta_t = 0: springs and Coulomb cap alone). Changing it keeps every
-    contact's tangential history."""
+    contact's tangential history.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    damped : bool
+        With contact damping.
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     c = _contact_coeffs(ps)
     eta_n, x_t = (c["eta_n"], c["x_t"]) if damped else (0.0, 0.0)
     return (f"pair_coeff      * * hooke {c['k_n']!r} {eta_n!r} tangential linear_history "
@@ -434,6 +702,24 @@ def _contact_coeffs(ps: ParameterSet) -> dict[str, float]:
 
 
 def header(ps: ParameterSet, seed: int, plan: Plan, note: str) -> str:
+    """The comment lines that open a LAMMPS input: jamflow version, set, seed and frames.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    seed : int
+        The run's seed.
+    plan : Plan
+        The run's frames.
+    note : str
+        What the input does.
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     return (
         f"# jamflow {__version__} LAMMPS input: {note}\n"
         f"# parameter set {ps.name!r}, seed {seed}, protocol {plan.protocol}"
@@ -444,7 +730,22 @@ def header(ps: ParameterSet, seed: int, plan: Plan, note: str) -> str:
 
 
 def fresh_input(ps: ParameterSet, seed: int, plan: Plan) -> str:
-    """The complete LAMMPS input of a new run: preparation, then shear."""
+    """The complete LAMMPS input of a new run: preparation, then shear.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    seed : int
+        The run's seed.
+    plan : Plan
+        The run's frames.
+
+    Returns
+    -------
+    str
+        The input.
+    """
     return "\n".join([
         header(ps, seed, plan, "new run"),
         system_block(ps, seed),
@@ -456,6 +757,30 @@ def fresh_input(ps: ParameterSet, seed: int, plan: Plan) -> str:
 
 def resume_input(ps: ParameterSet, seed: int, plan: Plan, frame: int, step: int,
                  restart_file: str, from_packing: bool = False) -> str:
+    """The complete LAMMPS input that continues a run from a restart file.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The run's parameter set.
+    seed : int
+        The run's seed.
+    plan : Plan
+        The run's frames.
+    frame : int
+        The frame of the restart.
+    step : int
+        Its MD step.
+    restart_file : str
+        The restart file, relative to the work directory.
+    from_packing : bool
+        The restart is a prepared packing.
+
+    Returns
+    -------
+    str
+        The input.
+    """
     note = "start from a prepared packing" if from_packing else f"resume after frame {frame}"
     return "\n".join([
         header(ps, seed, plan, note),

@@ -45,7 +45,17 @@ CXXFLAGS = ("-O2", "-std=c++17", "-fPIC", "-shared", "-ffp-contract=off", "-DLAM
 
 @dataclass(frozen=True)
 class PluginStatus:
-    """The outcome of looking for the plugin: its path, or None and why not."""
+    """The outcome of looking for the plugin: its path, or None and why not.
+
+    Attributes
+    ----------
+    path : Path or None
+        The plugin's shared library.
+    reason : str
+        What happened (``cached``, ``built``...) or why there is none.
+    available : bool
+        ``path`` is not None.
+    """
 
     path: Path | None
     reason: str
@@ -100,6 +110,28 @@ def _mpi_header_candidates(root: Path) -> list[Path]:
 
 def build_command(compiler: str, source: Path, out: Path, root: Path, mpi: Path,
                   version: str) -> list[str]:
+    """The compiler command that builds the plugin.
+
+    Parameters
+    ----------
+    compiler : str
+        The C++ compiler.
+    source : Path
+        The plugin's source.
+    out : Path
+        The shared library to write.
+    root : Path
+        The LAMMPS wheel's directory (headers and library).
+    mpi : Path
+        The MPI headers' directory.
+    version : str
+        The LAMMPS version.
+
+    Returns
+    -------
+    list of str
+        The command.
+    """
     lib = "liblammps.so.0" if (root / "liblammps.so.0").exists() else "liblammps.so"
     return [compiler, *CXXFLAGS, f'-DJAMFLOW_LAMMPS_VERSION="{version}"',
             f"-I{root / 'include' / 'lammps'}", f"-I{mpi}", str(source), "-o", str(out),
@@ -124,14 +156,38 @@ def compiler_identity(compiler: str) -> str:
 
 
 def plugin_file(version: str, compiler: str) -> Path:
-    """The cache file of this LAMMPS version, source and compiler (path and version)."""
+    """The cache file of this LAMMPS version, source and compiler (path and version).
+
+    Parameters
+    ----------
+    version : str
+        The LAMMPS version.
+    compiler : str
+        The C++ compiler.
+
+    Returns
+    -------
+    Path
+        The cache file.
+    """
     ident = compiler_identity(compiler) if Path(compiler).exists() else compiler
     key = hashlib.sha256(_source_text() + " ".join((ident, *CXXFLAGS)).encode())
     return cache_dir() / f"damp_affine-{version}-{key.hexdigest()[:12]}.so"
 
 
 def checksum_file(so: Path) -> Path:
-    """The checksum of a cache entry, written only after it was built and passed the probe."""
+    """The checksum of a cache entry, written only after it was built and passed the probe.
+
+    Parameters
+    ----------
+    so : Path
+        The cache entry.
+
+    Returns
+    -------
+    Path
+        Its checksum file.
+    """
     return so.with_name(so.name + ".sha256")
 
 
@@ -141,7 +197,18 @@ def _sha256(path: Path) -> str:
 
 def verify(so: Path) -> str | None:
     """None when the cache entry is whole (its checksum, written after a successful build and
-    probe, matches), else why not."""
+    probe, matches), else why not.
+
+    Parameters
+    ----------
+    so : Path
+        The cache entry.
+
+    Returns
+    -------
+    str or None
+        Why it is not whole.
+    """
     if not so.exists():
         return "not built yet"
     ok = checksum_file(so)
@@ -181,7 +248,20 @@ print "JAMFLOW PROBE OK"
 
 def probe(so: Path, lmp: str | None = None) -> str | None:
     """Load ``so`` into LAMMPS and run one step with its fix; None when it works, else why
-    not (LAMMPS's error, or the signal that killed it)."""
+    not (LAMMPS's error, or the signal that killed it).
+
+    Parameters
+    ----------
+    so : Path
+        The shared library.
+    lmp : str, optional
+        The LAMMPS executable.
+
+    Returns
+    -------
+    str or None
+        Why it does not work.
+    """
     from jamflow.simulate.process import find_lmp, lammps_env
 
     try:
@@ -213,7 +293,18 @@ def _switched_off() -> bool:
 def build(compiler: str | None = None) -> PluginStatus:
     """The verified plugin of the cache, built (or rebuilt, when the entry is damaged) and
     probed as needed; never raises. ``reason`` says what happened: ``cached``, ``built``,
-    ``rebuilt ... (why)``, or why there is no plugin."""
+    ``rebuilt ... (why)``, or why there is no plugin.
+
+    Parameters
+    ----------
+    compiler : str, optional
+        The C++ compiler (default :func:`find_compiler`).
+
+    Returns
+    -------
+    PluginStatus
+        The plugin, or why there is none.
+    """
     if _switched_off():
         return PluginStatus(None, "JAMFLOW_DAMPING_PLUGIN=0")
     compiler = compiler or find_compiler()
@@ -296,6 +387,18 @@ def damping_plugin() -> PluginStatus:
 
 
 def load_command(path: Path) -> str:
+    """The LAMMPS ``plugin load`` line of the plugin.
+
+    Parameters
+    ----------
+    path : Path
+        The shared library.
+
+    Returns
+    -------
+    str
+        The line.
+    """
     return f"plugin          load {path}"
 
 

@@ -69,6 +69,29 @@ def lammps_command(input_name: str, ranks: int = 1, mpi_launcher: str = "mpirun"
 
     ``mpi_launcher`` is split like a shell word list; ``{ranks}`` in it is replaced by the rank
     count, otherwise ``-np RANKS`` is appended (mpirun/mpiexec style).
+
+    Parameters
+    ----------
+    input_name : str
+        The input file.
+    ranks : int
+        MPI ranks, ``>= 1``.
+    mpi_launcher : str
+        The launcher command.
+    lmp : str, optional
+        The LAMMPS executable (default :func:`find_lmp`).
+
+    Returns
+    -------
+    list of str
+        The command.
+
+    Raises
+    ------
+    ValueError
+        If ``ranks`` is not a positive integer.
+    FileNotFoundError
+        If LAMMPS or the launcher is not found.
     """
     if not isinstance(ranks, int) or ranks < 1:
         raise ValueError(f"ranks must be a positive integer, got {ranks!r}")
@@ -108,7 +131,18 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the child
 
 def lammps_error(workdir: Path) -> str | None:
     """LAMMPS's own ERROR line from the screen output or the log, if there is one; a plugin
-    that failed to load (whose fix style is then "unrecognized") is named before it."""
+    that failed to load (whose fix style is then "unrecognized") is named before it.
+
+    Parameters
+    ----------
+    workdir : Path
+        The LAMMPS work directory.
+
+    Returns
+    -------
+    str or None
+        The ERROR line.
+    """
     for name in ("lammps.out", "log.lammps"):
         path = workdir / name
         if not path.exists():
@@ -138,6 +172,18 @@ def _signal_text(signum: int) -> str:
 
 
 def lammps_version(workdir: Path) -> str:
+    """The LAMMPS version a run printed in ``lammps.out``.
+
+    Parameters
+    ----------
+    workdir : Path
+        The LAMMPS work directory.
+
+    Returns
+    -------
+    str
+        The version, or ``"unknown"``.
+    """
     path = workdir / "lammps.out"
     if path.exists():
         for line in path.read_text(errors="replace").splitlines():
@@ -154,6 +200,34 @@ def run_lammps(input_text: str, input_name: str, workdir: Path, label: str, rank
 
     ``on_poll(finished: bool)`` is called while LAMMPS runs and once after it exits cleanly.
     A non-zero exit raises :class:`SimulationError` quoting LAMMPS's ERROR line.
+
+    Parameters
+    ----------
+    input_text : str
+        The LAMMPS input.
+    input_name : str
+        Its file name.
+    workdir : Path
+        Where LAMMPS runs.
+    label : str
+        The run's name in errors.
+    ranks : int
+        MPI ranks.
+    mpi_launcher : str
+        The launcher command.
+    on_poll : callable, optional
+        ``on_poll(finished)``.
+    poll_interval : float
+        Seconds between polls.
+    lmp : str, optional
+        The LAMMPS executable.
+
+    Raises
+    ------
+    SimulationError
+        If LAMMPS exits with an error.
+    Terminated
+        If jamflow receives SIGTERM (LAMMPS is stopped).
     """
     workdir = Path(workdir)
     (workdir / input_name).write_text(input_text)
