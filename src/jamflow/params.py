@@ -75,7 +75,84 @@ QS_TOL_REL = 0.01
 
 @dataclass(frozen=True)
 class ParameterSet:
-    """One parameter set. The first twelve fields are Table I's columns."""
+    """One parameter set. The first twelve fields are Table I's columns.
+
+    Lengths in units of the small diameter σ, energies ε, masses m, time τ (LAMMPS lj units).
+
+    Attributes
+    ----------
+    name : str
+        The set's name (``"I"`` .. ``"IV"``, or a user's).
+    k_n : float
+        Normal spring constant (ε/σ²).
+    k_t : float
+        Tangential spring constant (ε/σ²).
+    delta_gamma : float
+        Strain step of quasi-static shear (the default frame interval).
+    eta_n : float
+        Normal contact damping (1/τ).
+    eta_t : float
+        Tangential contact damping (1/τ).
+    mu : float
+        Friction coefficient.
+    eta : float
+        Global damping of eqs. (7)-(8) (module docstring).
+    dt : float
+        MD time step of the shear (τ).
+    rho : float
+        Mass density (m/σ²).
+    diameter_ratio : float
+        Large over small diameter.
+    phi : float
+        Packing fraction.
+    N : int
+        Number of disks, even (half small, half large).
+    eta_mass_scaled : bool
+        Global damping ``-eta m_i v_i`` (a rate for both species) instead of ``-eta m v_i``.
+    damping : {"affine", "absolute"}
+        Translational global damping relative to the affine flow, or absolute.
+    rot_damping : {"affine", "absolute"}
+        Rotational global damping relative to the flow's vorticity, or absolute.
+    d_small : float
+        The small diameter (σ).
+    skin : float
+        Neighbour-list skin (σ).
+    prep_anneal_steps : int
+        MD steps of the preparation's anneal (0: none).
+    prep_anneal_temperature : float
+        Temperature of the anneal (ε).
+    prep_ftol : float
+        Force tolerance of the preparation's FIRE minimisations.
+    prep_max_iter : int
+        Iterations of each FIRE minimisation, at most.
+    prep_dt : float
+        MD time step of the preparation (τ); 0: :data:`PREP_DT` or less.
+    qs_ramp_steps : int
+        MD steps of the affine strain ramp of a quasi-static step.
+    qs_tol : float
+        Force (ε/σ) and torque (ε) tolerance of a relaxed frame.
+    qs_tol_rel : float
+        Tolerance relative to the mean normal contact force.
+    qs_max_steps : int
+        MD steps of one relaxation, at most.
+    qs_check_every : int
+        MD steps between the relaxation's convergence checks.
+    relax : str
+        The relaxer (:mod:`jamflow.relaxers`).
+    relax_dt : float
+        MD time step of the relaxation (τ); 0: the relaxer's own.
+    relax_handoff : float
+        ``quench_damped``: hand over to damped dynamics below this fraction of P.
+    relax_damped_steps : int
+        ``quench_damped``: steps of damped dynamics, at most.
+    description : str
+        Free text kept with the set.
+
+    Raises
+    ------
+    ValueError
+        On construction, a field out of range (:meth:`validate`).
+    """
 
     name: str
     k_n: float
@@ -205,14 +282,38 @@ class ParameterSet:
 
     def contact_damping_dt_bounds(self, product: float = DAMPING_DT_PRODUCT
                                   ) -> dict[str, float]:
-        """dt bounds of the contact damping: dt * rate <= ``product``."""
+        """dt bounds of the contact damping: dt * rate <= ``product``.
+
+        Parameters
+        ----------
+        product : float
+            The bound on dt * rate of the damping terms.
+
+        Returns
+        -------
+        dict of str to float
+            Bound name -> largest dt (τ).
+        """
         return {name: product / r for name, r in self.contact_damping_rates().items()}
 
     def global_damping_dt_bounds(self, rotational: bool = False,
                                  product: float = DAMPING_DT_PRODUCT) -> dict[str, float]:
         """dt bounds of the global damping (eqs. 7-8), translational g_i / m_i and, where it
         is integrated explicitly (``rotational``, or :attr:`rotational_damping_explicit`),
-        rotational g_i / I_i: dt * rate <= ``product``."""
+        rotational g_i / I_i: dt * rate <= ``product``.
+
+        Parameters
+        ----------
+        rotational : bool
+            Include the rotational damping even where it is not integrated explicitly.
+        product : float
+            The bound on dt * rate of the damping terms.
+
+        Returns
+        -------
+        dict of str to float
+            Bound name -> largest dt (τ).
+        """
         rates = {"global damping": self.damping_rate_max}
         if rotational or self.rotational_damping_explicit:
             rates["global rotational damping"] = self.rotational_damping_rate_max
@@ -223,7 +324,20 @@ class ParameterSet:
         """Every named upper bound on the shear's dt (contact springs, contact damping, global
         damping; ``rotational`` adds the rotational global damping as for an explicit
         integration; ``product`` is dt * rate of the damping terms); :attr:`dt_max` is the
-        smallest."""
+        smallest.
+
+        Parameters
+        ----------
+        rotational : bool
+            Include the rotational global damping.
+        product : float
+            The bound on dt * rate of the damping terms.
+
+        Returns
+        -------
+        dict of str to float
+            Bound name -> largest dt (τ).
+        """
         return {**self.contact_mode_dt_bounds(), **self.contact_damping_dt_bounds(product),
                 **self.global_damping_dt_bounds(rotational, product)}
 
@@ -401,7 +515,23 @@ class ParameterSet:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ParameterSet:
-        """Build from a full mapping (e.g. read back from a run file). Unknown keys are errors."""
+        """Build from a full mapping (e.g. read back from a run file). Unknown keys are errors.
+
+        Parameters
+        ----------
+        data : dict
+            Every field by name.
+
+        Returns
+        -------
+        ParameterSet
+            The validated set.
+
+        Raises
+        ------
+        ValueError
+            If a key is unknown or a field invalid.
+        """
         _check_keys(data, where="parameter set")
         return cls(**_coerce(data))
 
@@ -521,7 +651,23 @@ DT_STUDY_FIELDS = ("k_n", "k_t", "eta_n", "eta_t", "mu", "eta", "rho", "diameter
 
 def converged_dt(ps: ParameterSet) -> float:
     """The study's converged dt of the Table I set whose physics ``ps`` has
-    (:data:`DT_STUDY_FIELDS`); ValueError when no study covers it."""
+    (:data:`DT_STUDY_FIELDS`); ValueError when no study covers it.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The parameter set.
+
+    Returns
+    -------
+    float
+        The converged dt (τ).
+
+    Raises
+    ------
+    ValueError
+        If no timestep study covers the set.
+    """
     for name, dt in CONVERGED_DT.items():
         ref = BUILTIN_SETS[name]
         if all(getattr(ps, f) == getattr(ref, f) for f in DT_STUDY_FIELDS):
@@ -543,6 +689,32 @@ def get_parameter_set(
     ``extra_sets`` maps new set names to field dicts; an entry may say ``base: II`` to start
     from a built-in (or earlier extra) set and change only some fields, otherwise it must give
     every Table I column. An extra set with a built-in name replaces it.
+
+    Parameters
+    ----------
+    name : str
+        Set name: a built-in (``"I"`` .. ``"IV"``, ``"F0"``...) or one of ``extra_sets``.
+    overrides : dict, optional
+        Field -> value replacing the set's (strings are coerced).
+    extra_sets : dict of str to dict, optional
+        Further sets by name.
+
+    Returns
+    -------
+    ParameterSet
+        The validated set.
+
+    Raises
+    ------
+    ValueError
+        If the name is unknown, an extra set is malformed, or a field is invalid (the message
+        names it).
+
+    Examples
+    --------
+    >>> ps = get_parameter_set("II", overrides={"N": 64, "mu": 0.1})
+    >>> ps.name, ps.N, ps.mu, ps.dt
+    ('II', 64, 0.1, 0.002)
     """
     sets: dict[str, ParameterSet] = dict(BUILTIN_SETS)
     for set_name, spec in (extra_sets or {}).items():
@@ -587,7 +759,27 @@ def resolve_parameter_set(
     extra_sets: dict[str, dict[str, Any]] | None = None,
 ) -> ParameterSet:
     """A validated set from a name (as :func:`get_parameter_set`) or from a
-    :class:`ParameterSet` with ``overrides`` applied."""
+    :class:`ParameterSet` with ``overrides`` applied.
+
+    Parameters
+    ----------
+    param_set : str or ParameterSet
+        A set by name, or a set.
+    overrides : dict, optional
+        Field -> value replacing the set's.
+    extra_sets : dict of str to dict, optional
+        Further sets by name (with a name only).
+
+    Returns
+    -------
+    ParameterSet
+        The validated set.
+
+    Raises
+    ------
+    ValueError
+        As :func:`get_parameter_set`.
+    """
     if not isinstance(param_set, ParameterSet):
         return get_parameter_set(param_set, overrides, extra_sets)
     if overrides:
@@ -598,7 +790,23 @@ def resolve_parameter_set(
 
 
 def parse_overrides(items: list[str] | None) -> dict[str, str]:
-    """``["mu=0.5", "N=64"]`` -> ``{"mu": "0.5", "N": "64"}`` (values are coerced later)."""
+    """``["mu=0.5", "N=64"]`` -> ``{"mu": "0.5", "N": "64"}`` (values are coerced later).
+
+    Parameters
+    ----------
+    items : list of str or None
+        ``key=value`` strings.
+
+    Returns
+    -------
+    dict of str to str
+        Key -> value text.
+
+    Raises
+    ------
+    ValueError
+        If an item is not ``key=value``.
+    """
     out: dict[str, str] = {}
     for item in items or []:
         key, sep, value = item.partition("=")
@@ -612,6 +820,23 @@ def load_sets_file(path: str | Path) -> dict[str, dict[str, Any]]:
     """Read extra parameter sets from JSON or YAML: ``{name: {field: value, ...}, ...}``.
 
     A top-level ``sets:`` key is accepted too (so a campaign config can be passed directly).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.json``, ``.yaml`` or ``.yml`` file.
+
+    Returns
+    -------
+    dict of str to dict
+        Set name -> fields.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    ValueError
+        If it cannot be parsed or is not a mapping of sets.
     """
     path = Path(path)
     if not path.exists():

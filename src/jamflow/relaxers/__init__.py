@@ -39,7 +39,23 @@ def names() -> tuple[str, ...]:
 
 
 def get(name: str) -> Relaxer:
-    """The relaxer ``name``; ValueError naming the key ``relax`` when there is none."""
+    """The relaxer ``name``; ValueError naming the key ``relax`` when there is none.
+
+    Parameters
+    ----------
+    name : str
+        A relaxer name (:func:`names`).
+
+    Returns
+    -------
+    Relaxer
+        The relaxer.
+
+    Raises
+    ------
+    ValueError
+        If there is none of that name.
+    """
     try:
         return REGISTRY[name]
     except (KeyError, TypeError):

@@ -24,6 +24,18 @@ DAMPED_RELAX_DT_PRODUCT = 0.5
 
 
 def no_checks(ps) -> list[tuple[str, str]]:
+    """The checks of a relaxer without any of its own: none.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The parameter set.
+
+    Returns
+    -------
+    list of tuple of str
+        ``(field, why)`` of every problem: empty.
+    """
     return []
 
 
@@ -37,6 +49,27 @@ class Relaxer:
     kit)``: LAMMPS lines before the frame loop. ``run(ps, stage, dt, kit)``: one relaxation of
     at most ``qs_max_steps`` steps (``stage`` names its labels), which must end with the
     relaxer's convergence variable ``conv`` evaluated and no contact damping.
+
+    Attributes
+    ----------
+    name : str
+        The value of ``relax``.
+    label : str
+        One-line description, as the LAMMPS input states it.
+    template : str
+        Its LAMMPS template.
+    description : str
+        What it does.
+    dt_bounds : callable
+        ``dt_bounds(ps)``.
+    timestep : callable
+        ``timestep(ps)``.
+    setup : callable
+        ``setup(ps, kit)``.
+    run : callable
+        ``run(ps, stage, dt, kit)``.
+    validate : callable
+        ``validate(ps)``.
     """
 
     name: str

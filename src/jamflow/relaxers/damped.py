@@ -13,13 +13,35 @@ LABEL = "damped dynamics, eqs. 7-8, then a tail without contact damping"
 
 
 def dt_bounds(ps) -> dict[str, float]:
-    """Every term, the rotational global damping included (integrated explicitly here)."""
+    """Every term, the rotational global damping included (integrated explicitly here).
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The parameter set.
+
+    Returns
+    -------
+    dict of str to float
+        Bound name -> largest ``relax_dt`` (τ).
+    """
     return ps.dt_bounds(rotational=True)
 
 
 def timestep(ps) -> float:
     """``relax_dt``, or for 0 RELAX_DT_FRACTION of the smallest bound with every damping term
-    at :data:`jamflow.relaxers.base.DAMPED_RELAX_DT_PRODUCT`."""
+    at :data:`jamflow.relaxers.base.DAMPED_RELAX_DT_PRODUCT`.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The parameter set.
+
+    Returns
+    -------
+    float
+        The time step (τ).
+    """
     if ps.relax_dt > 0:
         return ps.relax_dt
     bounds = ps.dt_bounds(rotational=True, product=DAMPED_RELAX_DT_PRODUCT)
@@ -28,13 +50,48 @@ def timestep(ps) -> float:
 
 def setup(ps, kit) -> str:
     # the box is at rest while relaxing, so affine damping = absolute damping
+    """LAMMPS lines before the frame loop: the damping of the relaxation, at rest.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The parameter set.
+    kit : module-like
+        The rendering kit of :mod:`jamflow.simulate.inputs` (module docstring of
+        :mod:`jamflow.relaxers.base`).
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     trans, _ = kit.damping_blocks(ps, affine=False)
     return f"{trans}\nvariable        conv equal {kit.balanced(ps)}"
 
 
 def phase(ps, stage: str, steps_left: str, dt: float, kit) -> str:
     """The damped phase and its tail, the damped phase limited to ``steps_left`` (a LAMMPS
-    expression); the tail runs in any case."""
+    expression); the tail runs in any case.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The parameter set.
+    stage : str
+        Name of the relaxation in its LAMMPS labels.
+    steps_left : str
+        LAMMPS expression of the steps the damped phase may take.
+    dt : float
+        MD time step (τ).
+    kit : module-like
+        The rendering kit of :mod:`jamflow.simulate.inputs` (module docstring of
+        :mod:`jamflow.relaxers.base`).
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     return kit.render("relax_damped", steps_left=steps_left, stage=stage,
                       qs_check_every=ps.qs_check_every,
                       contact_law=kit.contact_law(ps, damped=True),
@@ -43,6 +100,25 @@ def phase(ps, stage: str, steps_left: str, dt: float, kit) -> str:
 
 
 def run(ps, stage: str, dt: float, kit) -> str:
+    """One damped relaxation and its tail.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The parameter set.
+    stage : str
+        Name of the relaxation in its LAMMPS labels.
+    dt : float
+        MD time step (τ).
+    kit : module-like
+        The rendering kit of :mod:`jamflow.simulate.inputs` (module docstring of
+        :mod:`jamflow.relaxers.base`).
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     return phase(ps, stage, f"{ps.qs_max_steps}-(step-${{rstart{stage}}})", dt, kit)
 
 

@@ -18,20 +18,69 @@ QUENCH_DONE = "(c_qmax[1]<v_hand)&&(c_qmax[2]<v_hand)"
 
 
 def dt_bounds(ps) -> dict[str, float]:
-    """A given ``relax_dt`` is used by both phases: every term."""
+    """A given ``relax_dt`` is used by both phases: every term.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The parameter set.
+
+    Returns
+    -------
+    dict of str to float
+        Bound name -> largest ``relax_dt`` (τ).
+    """
     return damped.dt_bounds(ps)
 
 
 def timestep(ps) -> float:
-    """It starts with the quench."""
+    """It starts with the quench.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The parameter set.
+
+    Returns
+    -------
+    float
+        The time step (τ).
+    """
     return quench.timestep(ps)
 
 
 def setup(ps, kit) -> str:
+    """LAMMPS lines before the frame loop: the quench's and the damped phase's.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The parameter set.
+    kit : module-like
+        The rendering kit of :mod:`jamflow.simulate.inputs` (module docstring of
+        :mod:`jamflow.relaxers.base`).
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     return quench.setup(ps, kit, done=QUENCH_DONE)
 
 
 def validate(ps) -> list[tuple[str, str]]:
+    """The problems of ``ps`` for this relaxer (its handoff and damped-step budget).
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The parameter set.
+
+    Returns
+    -------
+    list of tuple of str
+        ``(field, why)`` of every problem.
+    """
     if not ps.relax_handoff > 0:
         return [("relax_handoff", "must be positive (the quench hands over to damped dynamics "
                  "at max|F|, max|T| below relax_handoff x the pressure)")]
@@ -40,7 +89,25 @@ def validate(ps) -> list[tuple[str, str]]:
 
 def run(ps, stage: str, dt: float, kit) -> str:
     """The damped phase runs at min(dt, its own timestep), at most ``relax_damped_steps``
-    steps and at least one step of the budget left for the finishing quench."""
+    steps and at least one step of the budget left for the finishing quench.
+
+    Parameters
+    ----------
+    ps : ParameterSet
+        The parameter set.
+    stage : str
+        Name of the relaxation in its LAMMPS labels.
+    dt : float
+        MD time step (τ).
+    kit : module-like
+        The rendering kit of :mod:`jamflow.simulate.inputs` (module docstring of
+        :mod:`jamflow.relaxers.base`).
+
+    Returns
+    -------
+    str
+        LAMMPS input lines.
+    """
     budget = ps.qs_max_steps
     damped_dt = min(dt, damped.timestep(ps))
     own = f"{ps.relax_damped_steps}-(step-${{rstartd{stage}}})"
