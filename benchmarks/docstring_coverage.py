@@ -6,14 +6,14 @@ Usage::
     python benchmarks/docstring_coverage.py --missing    # and the callables that fall short
 
 Every module of ``jamflow`` is imported (``importlib``) and walked (``inspect``). A public
-callable is a name not starting with ``_`` defined in that module (private modules,
-``_arrays`` or ``analysis._graph``, are left out) (not imported into it): a
-function, a class, or a public method of a public class (``staticmethod`` and ``classmethod``
-included; properties take no parameters). Its parameters come from its signature, ``self`` and
-``cls`` left out; a class's are its ``__init__``'s (a dataclass's are its init fields). A
-parameter is *described* when the docstring's ``Parameters`` section (for a class also its
-``Attributes`` section, or ``__init__``'s own docstring) has an entry ``name : type`` for it,
-on its own line (``k, l : int`` does not count: napoleon renders it as ``l (k,)``), followed by
+callable is a name not starting with ``_`` defined in that module (not imported into it;
+private modules such as ``_arrays`` or ``analysis._graph`` are left out): a function, a class,
+or a public method of a public class (``staticmethod`` and ``classmethod`` included;
+properties take no parameters). Its parameters come from its signature, ``self``, ``cls`` and
+private ones (``_region``) left out; a class's are its ``__init__``'s (a dataclass's are its
+init fields). A parameter is *described* when the docstring's ``Parameters`` section (for a
+class also its ``Attributes`` section, or ``__init__``'s own docstring) has an entry
+``name : type`` for it, on its own line (``k, l : int`` does not count: napoleon renders it as ``l (k,)``), followed by
 at least one indented line of description. ``*args`` may be written ``*args`` or ``args``.
 
 It also counts the callables with a ``Returns`` (or ``Yields``) section among the functions and
@@ -89,7 +89,8 @@ def _params(func) -> list[str]:
         sig = inspect.signature(func)
     except (TypeError, ValueError):
         return []
-    return [p.name for p in sig.parameters.values() if p.name not in ("self", "cls")]
+    return [p.name for p in sig.parameters.values()
+            if p.name not in ("self", "cls") and not p.name.startswith("_")]
 
 
 def _returns_something(func) -> bool:
@@ -125,7 +126,8 @@ def module_entries(mod) -> list[Entry]:
         qual = f"{mod.__name__}.{name}"
         if inspect.isclass(obj):
             if dataclasses.is_dataclass(obj):
-                params = [f.name for f in dataclasses.fields(obj) if f.init]
+                params = [f.name for f in dataclasses.fields(obj)
+                          if f.init and not f.name.startswith("_")]
             elif "__init__" in vars(obj) or "__new__" in vars(obj):
                 params = _params(obj)
             else:

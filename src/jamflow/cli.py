@@ -38,6 +38,16 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     command module (and what their ``add_arguments`` needs, e.g. ``plan``'s cost model): that
     is what the documentation wants. ``main`` builds only the command it runs, so that
     ``jamflow --help`` and every command start without importing the others.
+
+    Parameters
+    ----------
+    only : str, optional
+        A sub-command name; ``""`` builds the top-level parser with no sub-command's options.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser.
     """
     from jamflow import __version__
 
@@ -53,6 +63,19 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The ``jamflow`` command: parse ``argv`` and run the sub-command's module.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit status: the sub-command's, 1 for an error it raised (printed on stderr), 2 without
+        a sub-command.
+    """
     argv = sys.argv[1:] if argv is None else list(argv)
     only = _selected(argv)
     # no known command: the top-level help (or argparse's error) needs no command module

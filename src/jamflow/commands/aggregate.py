@@ -7,6 +7,13 @@ from pathlib import Path
 
 
 def add_arguments(p):
+    """Add the options of ``jamflow aggregate`` to its sub-parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    """
     p.add_argument("tables", type=Path, nargs="+", help="per-frame tables (.csv) of runs")
     p.add_argument("--bin", action="append", default=[], metavar="VAR=WIDTH",
                    help="binning variable and bin width, e.g. Z_mu=0.1 (repeatable; "
@@ -24,6 +31,23 @@ def add_arguments(p):
 
 
 def parse_bins(items):
+    """``--bin VAR=WIDTH`` options as binning widths (default Z_mu, Z_NR, Z 0.1, strain 0.01).
+
+    Parameters
+    ----------
+    items : list of str or None
+        The ``VAR=WIDTH`` strings.
+
+    Returns
+    -------
+    dict of str to float
+        Variable -> bin width.
+
+    Raises
+    ------
+    ValueError
+        If an item is not ``VAR=WIDTH`` with a number.
+    """
     if not items:
         return {"Z_mu": 0.1, "Z_NR": 0.1, "Z": 0.1, "strain": 0.01}
     bins = {}
@@ -39,6 +63,25 @@ def parse_bins(items):
 
 
 def run(args) -> int:
+    """``jamflow aggregate``: concatenate per-frame tables and bin them.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        Exit status 0.
+
+    Raises
+    ------
+    FileNotFoundError
+        If a per-frame table is missing.
+    ValueError
+        If a ``--bin`` option is malformed.
+    """
     import pandas as pd
 
     from jamflow.campaign.aggregate import aggregate, left_out_table
@@ -66,7 +109,17 @@ def run(args) -> int:
 
 
 def report_left_out(frames, left_out, include_unbalanced: bool) -> None:
-    """Log lines: unbalanced quasi-static frames left out (per run), frames in no bin."""
+    """Log lines: unbalanced quasi-static frames left out (per run), frames in no bin.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        The concatenated per-frame table.
+    left_out : pandas.DataFrame
+        Its :func:`~jamflow.campaign.aggregate.left_out_table`.
+    include_unbalanced : bool
+        Unbalanced frames were kept.
+    """
     from jamflow.campaign.aggregate import unbalanced_mask
 
     bad = unbalanced_mask(frames)

@@ -9,6 +9,13 @@ from jamflow.analysis.options import add_analysis_arguments, analysis_options
 
 
 def add_arguments(p):
+    """Add the options of ``jamflow analyze`` to its sub-parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    """
     p.add_argument("run", type=Path, help="per-run HDF5 file (from `jamflow simulate` or "
                    "`jamflow ingest`)")
     p.add_argument("--out", type=Path, required=True,
@@ -23,6 +30,23 @@ def add_arguments(p):
 
 
 def parse_labels(items):
+    """``--label KEY=VALUE`` options as extra columns of every row.
+
+    Parameters
+    ----------
+    items : list of str or None
+        The ``KEY=VALUE`` strings.
+
+    Returns
+    -------
+    dict of str to str
+        Column -> value.
+
+    Raises
+    ------
+    ValueError
+        If an item is not ``KEY=VALUE``.
+    """
     labels = {}
     for item in items:
         key, sep, value = item.partition("=")
@@ -33,7 +57,20 @@ def parse_labels(items):
 
 
 def run_state(path: Path) -> tuple[str, str]:
-    """(status, one line naming the status and the frames present) of a run file."""
+    """(status, one line naming the status and the frames present) of a run file.
+
+    Parameters
+    ----------
+    path : Path
+        The run file.
+
+    Returns
+    -------
+    status : str
+        The run's ``status`` attribute.
+    line : str
+        The message.
+    """
     from jamflow.io.runfile import open_run
 
     with open_run(path) as run:
@@ -49,6 +86,18 @@ def run_state(path: Path) -> tuple[str, str]:
 
 
 def run(args) -> int:
+    """``jamflow analyze``: the per-frame table of a run file.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        Exit status: 0 on success, 1 for an incomplete run without ``--allow-incomplete``.
+    """
     from jamflow.analysis.run import analyze_run
 
     labels = parse_labels(args.label)

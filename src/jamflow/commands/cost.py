@@ -18,6 +18,13 @@ SCHEMA = Path("workflow") / "schemas" / "config.schema.yaml"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the options of ``jamflow cost`` to its sub-parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    """
     from jamflow.campaign import costs
 
     p.add_argument("--configfile", type=Path, default=Path("config.yaml"),
@@ -36,7 +43,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def find_schema(configfile: Path) -> Path | None:
-    """The workflow's schema: next to the config's repository, or under the current directory."""
+    """The workflow's schema: next to the config's repository, or under the current directory.
+
+    Parameters
+    ----------
+    configfile : Path
+        The config file.
+
+    Returns
+    -------
+    Path or None
+        The schema file, if found.
+    """
     for root in [Path.cwd(), *configfile.resolve().parents]:
         if (root / SCHEMA).exists():
             return root / SCHEMA
@@ -44,7 +62,25 @@ def find_schema(configfile: Path) -> Path | None:
 
 
 def load_campaign(configfile: Path):
-    """The validated :class:`~jamflow.campaign.config.Campaign` of a config file."""
+    """The validated :class:`~jamflow.campaign.config.Campaign` of a config file.
+
+    Parameters
+    ----------
+    configfile : Path
+        The config file (YAML).
+
+    Returns
+    -------
+    Campaign
+        The campaign.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the config file does not exist.
+    ValueError
+        If it is not a mapping, or fails the schema or the campaign's validation.
+    """
     from jamflow.campaign.config import Campaign
     from jamflow.campaign.schema import load_yaml, validate_config
 
@@ -61,6 +97,18 @@ def load_campaign(configfile: Path):
 
 
 def run(args: argparse.Namespace) -> int:
+    """``jamflow cost``: the CPU time, wall time and disk a campaign needs.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        Exit status: 0.
+    """
     from jamflow.campaign import costs
 
     for name in ("atom_steps_per_second", "relax_steps", "contacts_per_particle"):

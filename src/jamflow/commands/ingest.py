@@ -7,6 +7,13 @@ import sys
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the options of ``jamflow ingest`` to its sub-parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    """
     p.add_argument("--atoms", nargs="+", required=True, metavar="FILE",
                    help="per-atom custom dump file(s) or glob(s)")
     p.add_argument("--contacts", nargs="+", required=True, metavar="FILE",
@@ -33,6 +40,23 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``jamflow ingest``: convert a user's LAMMPS dumps into a run file.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        Exit status 0.
+
+    Raises
+    ------
+    ValueError
+        If a ``--colmap`` item is not ``OLD=NEW``, or as :func:`jamflow.io.ingest.ingest`.
+    """
     from jamflow.io.ingest import ingest
     from jamflow.params import get_parameter_set, load_sets_file, parse_overrides
 
@@ -54,7 +78,18 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m jamflow.commands.ingest``: the same as ``jamflow ingest``."""
+    """``python -m jamflow.commands.ingest``: the same as ``jamflow ingest``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after ``ingest``; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status of :func:`jamflow.cli.main`.
+    """
     from jamflow.cli import main as cli_main
 
     return cli_main(["ingest", *(sys.argv[1:] if argv is None else argv)])

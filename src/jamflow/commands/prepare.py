@@ -7,6 +7,13 @@ import sys
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the options of ``jamflow prepare`` to its sub-parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    """
     p.add_argument("--set", default="II", help="parameter set name (Table I: I, II, III, IV; F0)")
     p.add_argument("--seed", type=int, required=True, help="seed of the random insertion")
     p.add_argument("--N", type=int, default=None, help="number of disks (overrides the set)")
@@ -19,6 +26,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """``jamflow prepare``: prepare the unjammed packing of a seed.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        Exit status: 0 on success, 1 on an error it reports on stderr.
+    """
     from jamflow.commands.simulate import _parameter_set
     from jamflow.simulate import SimulationError, prepare_packing
 

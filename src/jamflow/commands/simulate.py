@@ -7,6 +7,13 @@ import sys
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Add the options of ``jamflow simulate`` to its sub-parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    """
     p.add_argument("--set", default="II", help="parameter set name (Table I: I, II, III, IV; F0)")
     p.add_argument("--seed", type=int, required=True, help="seed of the initial packing")
     p.add_argument("--protocol", required=True, choices=["quasistatic", "finite_rate"])
@@ -60,6 +67,18 @@ def _parameter_set(args):
 
 
 def run(args: argparse.Namespace) -> int:
+    """``jamflow simulate``: run one simulation (or print its LAMMPS input).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of :func:`add_arguments`.
+
+    Returns
+    -------
+    int
+        Exit status: 0 on success, 1 when LAMMPS fails, 143 on SIGTERM.
+    """
     from jamflow.simulate import (
         SimulationError,
         Terminated,
@@ -93,7 +112,18 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m jamflow.commands.simulate``: the same as ``jamflow simulate``."""
+    """``python -m jamflow.commands.simulate``: the same as ``jamflow simulate``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after ``simulate``; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status of :func:`jamflow.cli.main`.
+    """
     from jamflow.cli import main as cli_main
 
     return cli_main(["simulate", *(sys.argv[1:] if argv is None else argv)])
