@@ -13,8 +13,9 @@ properties take no parameters). Its parameters come from its signature, ``self``
 private ones (``_region``) left out; a class's are its ``__init__``'s (a dataclass's are its
 init fields). A parameter is *described* when the docstring's ``Parameters`` section (for a
 class also its ``Attributes`` section, or ``__init__``'s own docstring) has an entry
-``name : type`` for it, on its own line (``k, l : int`` does not count: napoleon renders it as ``l (k,)``), followed by
-at least one indented line of description. ``*args`` may be written ``*args`` or ``args``.
+``name : type`` for it, on its own line (``k, l : int`` does not count: napoleon renders it
+as ``l (k,)``), followed by at least one indented line of description. ``*args`` may be
+written ``*args`` or ``args``.
 
 It also counts the callables with a ``Returns`` (or ``Yields``) section among the functions and
 methods that return something (annotation other than ``None``), and those with an ``Examples``
