@@ -2,7 +2,7 @@
 
 ``benchmarks/docstring_coverage.py`` counts the public callables whose every parameter has a
 numpydoc entry of its own with a description; the share must not fall below ``FLOOR``. The
-counter imports every public module once (about a second).
+counter imports every public module once (about a second). Issue 29 asks for 90 %.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the share (%) of public callables taking parameters that describe every one of them
-FLOOR = 0.9
+FLOOR = 90.0
 
 
 @pytest.fixture(scope="module")

@@ -45,13 +45,35 @@ DIAG_COLUMNS = (
 
 
 def runs_in(frames: pd.DataFrame) -> list[tuple]:
-    """The distinct runs ``(set, protocol, rate, seed)`` in a per-frame table, sorted."""
+    """The distinct runs ``(set, protocol, rate, seed)`` in a per-frame table, sorted.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        The per-frame table.
+
+    Returns
+    -------
+    list of tuple
+        The run keys.
+    """
     keys = frames[list(RUN_KEY)].drop_duplicates()
     return [tuple(r) for r in keys.sort_values(list(RUN_KEY)).itertuples(index=False)]
 
 
 def run_id(key: tuple) -> str:
-    """A file-name-safe id of a run key, e.g. ``I_finite_rate_rate5e-06_seed3``."""
+    """A file-name-safe id of a run key, e.g. ``I_finite_rate_rate5e-06_seed3``.
+
+    Parameters
+    ----------
+    key : tuple
+        ``(set, protocol, rate, seed)``.
+
+    Returns
+    -------
+    str
+        The id.
+    """
     s, protocol, rate, seed = key
     return f"{s}_{protocol}_rate{float(rate):g}_seed{int(seed)}"
 
@@ -61,6 +83,25 @@ def run_diagnostics(frames: pd.DataFrame, stem: str | Path, *, title: str | None
 
     An empty table gives a figure that says so; a table with several runs is an error that
     lists them (split it with :func:`runs_in`).
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        The per-frame rows of one run.
+    stem : str or Path
+        Output path without suffix: ``<stem>.png`` and ``<stem>.pdf`` are written.
+    title : str, optional
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (also saved).
+
+    Raises
+    ------
+    ValueError
+        If ``frames`` holds several runs.
     """
     check_frames(frames, DIAG_COLUMNS)
     fig = new_figure(6.5, 11.5)

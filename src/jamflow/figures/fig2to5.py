@@ -98,6 +98,18 @@ def si_epsilon(sub: pd.DataFrame, epsilon: float | None) -> pd.DataFrame:
     for mu = 1). Per (set, mu): if several epsilon are present and the SI's is among them, only
     its rows are kept; otherwise all are kept (and the legend tells them apart). An explicit
     ``epsilon`` was already selected by the caller and is left alone.
+
+    Parameters
+    ----------
+    sub : pandas.DataFrame
+        Aggregated or per-frame rows.
+    epsilon : float or None
+        The caller's explicit choice (then ``sub`` is returned as it is).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows kept.
     """
     if epsilon is not None or sub.empty:
         return sub
@@ -240,6 +252,22 @@ def fig2(agg: pd.DataFrame, stem: str | Path, *, mu: float = 1.0, epsilon: float
     with the strip of each curve's Z_mu range below.
 
     ``agg``: aggregated table (see ``jamflow.figures._common.AGG_COLUMNS``).
+
+    Parameters
+    ----------
+    agg : pandas.DataFrame
+        The aggregated (binned) table of ``jamflow aggregate``.
+    stem : str or Path
+        Output path without suffix: ``<stem>.png`` and ``<stem>.pdf`` are written.
+    mu : float
+        Friction coefficient of the runs drawn.
+    epsilon : float, optional
+        Only the rows of this mobilization threshold (default: the SI's, :func:`si_epsilon`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (also saved).
     """
     agg = check_aggregate(agg)
     fig = new_figure(5.2, 5.0)
@@ -269,7 +297,24 @@ def fig2(agg: pd.DataFrame, stem: str | Path, *, mu: float = 1.0, epsilon: float
 
 def fig3(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float | None = None):
     """Finite-rate shear at ``mu``: (a) the shear stress -sigma_xy against strain, (b) P_inf
-    against Z_mu, with the strip of each curve's Z_mu range below (b)."""
+    against Z_mu, with the strip of each curve's Z_mu range below (b).
+
+    Parameters
+    ----------
+    agg : pandas.DataFrame
+        The aggregated (binned) table of ``jamflow aggregate``.
+    stem : str or Path
+        Output path without suffix: ``<stem>.png`` and ``<stem>.pdf`` are written.
+    mu : float
+        Friction coefficient of the runs drawn.
+    epsilon : float, optional
+        Only the rows of this mobilization threshold (default: the SI's, :func:`si_epsilon`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (also saved).
+    """
     agg = check_aggregate(agg)
     fig = new_figure(9.5, 5.0)
     gs = fig.add_gridspec(2, 2, height_ratios=[4, 1])
@@ -341,6 +386,24 @@ def fig4(agg: pd.DataFrame, stem: str | Path, *, mu: float = 0.1, epsilon: float
     holds jammed and unjammed frames shows both populations instead of their mean alone. The
     frames with no non-rattler (Z_mu and Z_NR undefined: unjammed) lie in no bin; each panel
     says how many.
+
+    Parameters
+    ----------
+    agg : pandas.DataFrame
+        The aggregated (binned) table of ``jamflow aggregate``.
+    stem : str or Path
+        Output path without suffix: ``<stem>.png`` and ``<stem>.pdf`` are written.
+    mu : float
+        Friction coefficient of the runs drawn.
+    epsilon : float, optional
+        Only the rows of this mobilization threshold (default: the SI's, :func:`si_epsilon`).
+    frames : pandas.DataFrame, optional
+        The per-frame table, for the faint per-frame points.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (also saved).
     """
     agg = check_aggregate(agg)
     fig = new_figure(10.0, 4.2)
@@ -412,7 +475,18 @@ FIG5_UNJAMMED_UNTIL = 0.05
 
 
 def first_jam(run: pd.DataFrame) -> float:
-    """Strain of the first frame of one run whose pressure is finite (P >= 1e-7; NaN if none)."""
+    """Strain of the first frame of one run whose pressure is finite (P >= 1e-7; NaN if none).
+
+    Parameters
+    ----------
+    run : pandas.DataFrame
+        Rows of one run (columns ``strain pressure``).
+
+    Returns
+    -------
+    float
+        The strain.
+    """
     r = run.sort_values("strain")
     jammed = r[pd.to_numeric(r["pressure"], errors="coerce") >= FINITE_FORCE]
     return float(jammed["strain"].iloc[0]) if len(jammed) else np.nan
@@ -427,6 +501,18 @@ def pick_sample(sub: pd.DataFrame, unjammed_until: float = FIG5_UNJAMMED_UNTIL
     a spurious transition and the jam itself; failing that, the one that jams last (a seed
     that never jams shows no transition: it is taken only when no seed jams). ``rule`` says
     which held.
+
+    Parameters
+    ----------
+    sub : pandas.DataFrame
+        Quasi-static per-frame rows.
+    unjammed_until : float
+        The strain before which the sample should stay unjammed.
+
+    Returns
+    -------
+    tuple of (str, int, str)
+        Set, seed and the rule that chose them.
     """
     runs = [((str(k[0]), int(k[1])), g) for k, g in sub.groupby(["set", "seed"], sort=True)]
     jams = [(key, first_jam(g)) for key, g in runs]
@@ -601,6 +687,34 @@ def fig5(
     ``epsilons`` restricts which epsilon values are drawn (default: all present). Quasi-static
     frames flagged ``force_balanced = False`` are left out (and counted in the caption) unless
     ``include_unbalanced``.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        The per-frame table.
+    stem : str or Path
+        Output path without suffix: ``<stem>.png`` and ``<stem>.pdf`` are written.
+    mu_a : float
+        Friction coefficient of panels (a) and (b).
+    mu_c : float
+        Friction coefficient of panel (c).
+    seed : int, optional
+        The sample's seed (default: :func:`pick_sample`).
+    set_a : str, optional
+        The sample's set at ``mu_a``.
+    set_c : str, optional
+        The sample's set at ``mu_c``.
+    epsilons : sequence of float, optional
+        The epsilon values drawn.
+    cluster : str
+        The rigid-cluster column drawn (``P_inf``, ``largest_cluster_fraction``...).
+    include_unbalanced : bool
+        Keep the frames that are not force balanced.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (also saved).
     """
     check_frames(frames, (*_FIG5_FRAME_COLS, cluster))
     fig = new_figure(14.0, 4.2)

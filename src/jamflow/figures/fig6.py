@@ -56,6 +56,18 @@ def fig6_panels(mu_a: float = 0.0, mu_b: float = 1.0) -> list[dict]:
     Sastry, PRE 99, 012123 (2019)) on the force-free frames of frictionless runs, with infinite
     and with finite friction (pseudo_mu = inf, 1): analysed as frictional, so x = Z_mu =
     Z_NR - n_m with the frictional isostatic line 3.
+
+    Parameters
+    ----------
+    mu_a : float
+        Friction coefficient of the frictionless panels (0).
+    mu_b : float
+        Friction coefficient of panel (b).
+
+    Returns
+    -------
+    list of dict
+        One dict per panel: letter, title, x variable ``by``, isostatic ``z_iso``, selection.
     """
     return [
         dict(letter="a", title=f"frictionless, mu = {mu_a:g}", by="Z_NR", z_iso=4.0,
@@ -74,7 +86,22 @@ def pseudo_variant(sub: pd.DataFrame, contact_gap: float | None = None,
     """One pseudo-frictional variant of ``sub`` (aggregated or per-frame rows): the contact
     gap ``contact_gap`` (default: the campaign default if present, else the smallest) and the
     force solution ``rule`` (default: the default rule if present, else the first). Standard
-    rows pass through."""
+    rows pass through.
+
+    Parameters
+    ----------
+    sub : pandas.DataFrame
+        Aggregated or per-frame rows.
+    contact_gap : float, optional
+        The contact gap of the variant.
+    rule : str, optional
+        The force rule of the variant.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows of that variant and the standard rows.
+    """
 
     if sub.empty or "contact_gap" not in sub.columns:
         return sub
@@ -117,7 +144,30 @@ def fig6_selection(frames: pd.DataFrame, mu_a: float = 0.0, mu_b: float = 1.0,
                    contact_gap: float | None = None, rule: str | None = None
                    ) -> list[tuple[dict, pd.DataFrame]]:
     """``(panel, per-frame rows)`` of each Fig. 6 panel (``fig6_panels``): what the
-    figure draws and what ``benchmarks/qs_jump.py`` counts."""
+    figure draws and what ``benchmarks/qs_jump.py`` counts.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        The per-frame table.
+    mu_a : float
+        Friction coefficient of the frictionless panels.
+    mu_b : float
+        Friction coefficient of panel (b).
+    protocol : str or None
+        Only this protocol (None: all).
+    epsilon : float, optional
+        Only this mobilization threshold.
+    contact_gap : float, optional
+        The pseudo-frictional variant's contact gap.
+    rule : str, optional
+        The pseudo-frictional variant's force rule.
+
+    Returns
+    -------
+    list of tuple of (dict, pandas.DataFrame)
+        Panel and its rows.
+    """
     check_frames(frames)
     frames = with_modes(frames)
     return [(panel, _panel_frames(frames, panel, protocol, epsilon, contact_gap, rule))
@@ -125,7 +175,22 @@ def fig6_selection(frames: pd.DataFrame, mu_a: float = 0.0, mu_b: float = 1.0,
 
 
 def window_text(rows: pd.DataFrame, by: str, z_iso: float) -> str:
-    """"2.8 < Z_mu < 3.2: k of m frames with redundant bonds and floppy modes at once"."""
+    """"2.8 < Z_mu < 3.2: k of m frames with redundant bonds and floppy modes at once".
+
+    Parameters
+    ----------
+    rows : pandas.DataFrame
+        One panel's per-frame rows.
+    by : str
+        The coordination column.
+    z_iso : float
+        Its isostatic value.
+
+    Returns
+    -------
+    str
+        The line.
+    """
     win = maxwell_window(rows, by, z_iso, group_keys=("analysis_mode",))
     n_win = int(win["n_window"].sum()) if len(win) else 0
     lo, hi = z_iso - ISOSTATIC_HALF_WIDTH, z_iso + ISOSTATIC_HALF_WIDTH
@@ -218,6 +283,32 @@ def fig6(
     With ``frames`` (the per-frame table) every frame is drawn as a faint point under the bin
     means, frames with redundant bonds and floppy modes at once are ringed, and each panel
     counts them within 0.2 of its isostatic point (``window_text``).
+
+    Parameters
+    ----------
+    agg : pandas.DataFrame
+        The aggregated (binned) table of ``jamflow aggregate``.
+    stem : str or Path
+        Output path without suffix: ``<stem>.png`` and ``<stem>.pdf`` are written.
+    frames : pandas.DataFrame, optional
+        The per-frame table, for the faint per-frame points.
+    mu_a : float
+        Friction coefficient of the frictionless panels.
+    mu_b : float
+        Friction coefficient of panel (b).
+    protocol : str or None
+        Only this protocol (None: all).
+    epsilon : float, optional
+        Only this mobilization threshold.
+    contact_gap : float, optional
+        The pseudo-frictional variant's contact gap.
+    rule : str, optional
+        The pseudo-frictional variant's force rule.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (also saved).
     """
     agg = check_aggregate(agg)
     selected = None
@@ -303,7 +394,22 @@ RUNNING_FRAMES = 5
 
 def running_mean(rows: pd.DataFrame, column: str) -> tuple[np.ndarray, np.ndarray]:
     """``(strain, mean)``: ``column`` averaged over the seeds at each strain, then over a
-    centred window of :data:`RUNNING_FRAMES` strains (fewer at the ends; NaN frames skipped)."""
+    centred window of :data:`RUNNING_FRAMES` strains (fewer at the ends; NaN frames skipped).
+
+    Parameters
+    ----------
+    rows : pandas.DataFrame
+        Per-frame rows (columns ``seed strain`` and ``column``).
+    column : str
+        The column averaged.
+
+    Returns
+    -------
+    strain : (S,) float
+        The strains.
+    mean : (S,) float
+        The running mean.
+    """
     if rows.empty:
         return np.zeros(0), np.zeros(0)
     per_strain = (rows.assign(_v=pd.to_numeric(rows[column], errors="coerce"))
@@ -324,7 +430,26 @@ def fig6_strain(frames: pd.DataFrame, stem: str | Path, *, mu: float = 0.0,
     pseudo_mu = inf and 1, and the real pressure P of every frame (bottom, log axis; line at
     the finite-force threshold 1e-7, below which a frame is a pseudo-frictional input). One
     Thin lines are the seeds; the bold line is their mean at each strain, smoothed over
-    ``RUNNING_FRAMES`` (5) frames, so the trend shows apart from the frame-to-frame swings."""
+    ``RUNNING_FRAMES`` (5) frames, so the trend shows apart from the frame-to-frame swings.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        The per-frame table.
+    stem : str or Path
+        Output path without suffix: ``<stem>.png`` and ``<stem>.pdf`` are written.
+    mu : float
+        Friction coefficient of the runs (0).
+    contact_gap : float, optional
+        The pseudo-frictional variant's contact gap.
+    rule : str, optional
+        The pseudo-frictional variant's force rule.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (also saved).
+    """
     check_frames(frames, ("pressure",))
     frames = with_modes(frames)
     runs = select(frames, protocol="quasistatic", mu=mu)

@@ -29,6 +29,21 @@ def theta_min(mu: float) -> float:
     Force balance with two contacts needs the total force at angle ``pi/2 - theta/2`` from
     the normal; Coulomb allows at most ``atan(mu)``. So ``mu = tan(pi/2 - theta/2)`` at
     the threshold, i.e. ``theta_min = pi - 2 atan(mu)``.
+
+    Parameters
+    ----------
+    mu : float
+        Friction coefficient, ``>= 0``.
+
+    Returns
+    -------
+    float
+        The angle (radians).
+
+    Raises
+    ------
+    ValueError
+        If ``mu < 0``.
     """
     if mu < 0:
         raise ValueError(f"friction coefficient mu must be >= 0, got {mu}")
@@ -47,6 +62,18 @@ def two_contact_angles(
     where ``theta`` is the angle at the particle centre between the directions to its two
     contact partners (taking the touching periodic image) and ``fn_pairs`` the normal force
     magnitudes of those two contacts, in contact order.
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame.
+    counted : (C,) bool, optional
+        The contacts that count.
+
+    Raises
+    ------
+    ValueError
+        If ``counted`` has the wrong length.
     """
     nc = network.n_contacts
     if counted is None:
@@ -101,6 +128,31 @@ def fig1b(
     at the same theta). Forces are on a log axis; exact zeros are open triangles (``fn-zero``)
     at a floor one decade below the smallest positive force, stated in the legend. The title
     counts the particles on each side and how many of them have a finite force.
+
+    Parameters
+    ----------
+    network : ContactNetwork or sequence of ContactNetwork
+        The frame(s) pooled.
+    stem : str or Path
+        Output path without suffix: ``<stem>.png`` and ``<stem>.pdf`` are written.
+    mu : float
+        Friction coefficient (the ``theta_min`` line).
+    counted : (C,) bool or str, optional
+        Which contacts count.
+    title : str, optional
+        The figure's title.
+    pooled : str, optional
+        Caption text describing the frames.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (also saved).
+
+    Raises
+    ------
+    ValueError
+        If a mask is given with several networks.
     """
     nets = [network] if isinstance(network, ContactNetwork) else list(network)
     if not isinstance(counted, (str, type(None))) and len(nets) != 1:
@@ -228,7 +280,18 @@ def _images_near_cell(network: ContactNetwork, fracs: list[np.ndarray], reach: f
 
 
 def wrap_positions(network: ContactNetwork) -> np.ndarray:
-    """Positions folded into the primary (sheared) cell, (N, 2)."""
+    """Positions folded into the primary (sheared) cell, (N, 2).
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame.
+
+    Returns
+    -------
+    (N, 2) float
+        The folded positions (σ).
+    """
     frac = _fractional(network, network.positions)
     frac -= np.floor(frac)
     return frac @ network.box.vectors
@@ -236,7 +299,25 @@ def wrap_positions(network: ContactNetwork) -> np.ndarray:
 
 def particle_colors(result, n: int) -> np.ndarray:
     """Face colour of every particle, (N, 4) RGBA: rattler grey, largest cluster red, other
-    clusters from a muted palette by label, particles in no rigid cluster white."""
+    clusters from a muted palette by label, particles in no rigid cluster white.
+
+    Parameters
+    ----------
+    result : FrameResult
+        The frame's analysis (``rattler``, ``vertex_cluster``, ``largest_cluster``).
+    n : int
+        Number of particles.
+
+    Returns
+    -------
+    (N, 4) float
+        RGBA colours.
+
+    Raises
+    ------
+    ValueError
+        If ``result`` does not have ``n`` particles.
+    """
     rattler = np.asarray(result.rattler, dtype=bool).reshape(-1)
     vc = np.asarray(result.vertex_cluster, dtype=np.int64).reshape(-1)
     if rattler.size != n or vc.size != n:
@@ -276,6 +357,29 @@ def packing_picture(
 
     The first ``N`` disks of the collection with gid ``"particles"`` are the primary images
     in particle order (their face colours are ``particle_colors``).
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame.
+    result : FrameResult
+        Its analysis.
+    stem : str or Path
+        Output path without suffix: ``<stem>.png`` and ``<stem>.pdf`` are written.
+    title : str, optional
+        The figure's title.
+    draw_contacts : bool
+        Draw the contacts.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (also saved).
+
+    Raises
+    ------
+    ValueError
+        If ``result.mobilized`` does not match the contacts.
     """
     n = network.n_particles
     colors = particle_colors(result, n)
@@ -403,7 +507,18 @@ def packing_picture(
 
 def frame_caption(network: ContactNetwork) -> str:
     """Set, rate, seed, frame and strain of a frame, from whichever of them ``network.meta``
-    holds, and N."""
+    holds, and N.
+
+    Parameters
+    ----------
+    network : ContactNetwork
+        The frame.
+
+    Returns
+    -------
+    str
+        The caption.
+    """
     m = network.meta
     parts = []
     if "set" in m:
@@ -430,7 +545,17 @@ _META_KEYS = ("set", "protocol", "rate", "seed", "frame", "strain", "mu")
 
 
 def save_network_npz(path: str | Path, network: ContactNetwork, result=None) -> None:
-    """Write a network (and optionally the result's per-particle labels) to one ``.npz``."""
+    """Write a network (and optionally the result's per-particle labels) to one ``.npz``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.npz`` file.
+    network : ContactNetwork
+        The frame.
+    result : FrameResult, optional
+        Its analysis, whose labels are stored too.
+    """
     b = network.box
     arrays = {
         "positions": network.positions,
@@ -463,6 +588,18 @@ def load_network_npz(path: str | Path):
 
     Returns ``(network, labels)``; ``labels`` is a ``SimpleNamespace`` with ``rattler``,
     ``vertex_cluster``, ``largest_cluster`` (and ``mobilized`` if stored), or ``None``.
+
+    Parameters
+    ----------
+    path : str or Path
+        A file of :func:`save_network_npz`.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the file does not exist.
+    ValueError
+        If arrays or labels are missing.
     """
     from types import SimpleNamespace
 

@@ -55,7 +55,25 @@ REDRAWABLE = tuple(_DRAWN_FROM)
 
 
 def read_recipe(folder: Path) -> dict:
-    """``redraw.yaml`` of ``folder``, checked: every key and figure name is known."""
+    """``redraw.yaml`` of ``folder``, checked: every key and figure name is known.
+
+    Parameters
+    ----------
+    folder : Path
+        The figure folder.
+
+    Returns
+    -------
+    dict
+        ``bin_widths`` and ``figures``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no recipe.
+    ValueError
+        If a key, a bin width or a figure name is invalid.
+    """
     path = folder / RECIPE
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no redraw recipe (bin_widths and figures)")
@@ -80,7 +98,20 @@ def read_recipe(folder: Path) -> dict:
 
 def store_table(source: Path, folder: Path) -> Path:
     """Copy the per-frame table ``source`` (CSV) into ``folder/frames.csv.gz``, reproducibly
-    (gzip level 9, header time 0: the same table gives the same bytes)."""
+    (gzip level 9, header time 0: the same table gives the same bytes).
+
+    Parameters
+    ----------
+    source : Path
+        The per-frame table (CSV).
+    folder : Path
+        The figure folder.
+
+    Returns
+    -------
+    Path
+        The stored table.
+    """
     folder.mkdir(parents=True, exist_ok=True)
     out = folder / TABLE
     tmp = out.with_name(out.name + ".part")

@@ -39,6 +39,16 @@ def one_row_per_frame(frames: pd.DataFrame) -> pd.DataFrame:
     A run analysed at several epsilon repeats every frame; relaxation numbers come from the
     simulation and are equal across epsilon, so the first epsilon's rows are kept. Frame 0 is
     the relaxed prepared packing, not the relaxation after a strain step, and is left out.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        The per-frame table.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows kept.
     """
     df = with_modes(frames)
     df = df[(df["protocol"].astype(str) == "quasistatic") & (df["analysis_mode"] == "standard")
@@ -54,6 +64,20 @@ def relaxation(frames: pd.DataFrame, stem: str | Path, *, log: bool = True):
     no set's runs hide another's. Frames flagged ``force_balanced = False`` are red crosses
     (gid ``"<column>|unbalanced"``): their relaxation did not reach the tolerance. A panel
     whose column is absent says so.
+
+    Parameters
+    ----------
+    frames : pandas.DataFrame
+        The per-frame table.
+    stem : str or Path
+        Output path without suffix: ``<stem>.png`` and ``<stem>.pdf`` are written.
+    log : bool
+        Log y axes.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (also saved).
     """
     check_frames(frames)
     df = one_row_per_frame(frames)
@@ -107,7 +131,15 @@ def relaxation(frames: pd.DataFrame, stem: str | Path, *, log: bool = True):
 
 def relaxation_panel(ax, run_frames: pd.DataFrame) -> None:
     """The diagnostics panel: relaxation steps of one run against strain (log axis), the
-    unbalanced frames crossed. Finite-rate runs and tables without the column say so."""
+    unbalanced frames crossed. Finite-rate runs and tables without the column say so.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The panel.
+    run_frames : pandas.DataFrame
+        Per-frame rows of one run.
+    """
     ax.set_ylabel("relaxation steps")
     if run_frames.empty:
         empty_panel(ax, "no frames in the table")
