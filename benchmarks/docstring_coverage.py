@@ -50,6 +50,8 @@ class Entry:
     returns_something: bool
     has_examples: bool
     missing: list[str] = field(default_factory=list)
+    #: entries that name several parameters on one line (``k, l : int``)
+    combined: list[str] = field(default_factory=list)
 
     @property
     def complete(self) -> bool:
@@ -85,6 +87,12 @@ def described_names(body: str) -> set[str]:
     return names
 
 
+def combined_names(body: str) -> list[str]:
+    """Entries of a Parameters-like section that name several parameters on one line."""
+    return [line.split(" : ", 1)[0].strip() for line in body.splitlines()
+            if line and not line[0].isspace() and "," in line.split(" : ", 1)[0]]
+
+
 def _params(func) -> list[str]:
     try:
         sig = inspect.signature(func)
@@ -105,16 +113,19 @@ def _returns_something(func) -> bool:
 def _entry(name: str, kind: str, params: list[str], docs: list[str | None],
            returns_something: bool) -> Entry:
     described: set[str] = set()
+    combined: list[str] = []
     has_returns = has_examples = False
     for doc in docs:
         secs = sections(doc)
         for title in ("Parameters", "Other Parameters", "Attributes"):
             if title in secs and (title != "Attributes" or kind == "class"):
                 described |= described_names(secs[title])
+                combined += combined_names(secs[title])
         has_returns |= "Returns" in secs or "Yields" in secs
         has_examples |= "Examples" in secs or "Example" in secs
     e = Entry(name, kind, params, described, has_returns, returns_something, has_examples)
     e.missing = [p for p in params if p not in described]
+    e.combined = combined
     return e
 
 
@@ -203,6 +214,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  returning a value:                {s['returning']}")
     print(f"    with a Returns section:         {s['with_returns']}")
     print(f"  with an Examples section:         {s['with_examples']}")
+    for e in entries:
+        for names in e.combined:
+            print(f"several names on one line: {e.name}: {names}")
     for f in failed:
         print(f"not imported: {f}")
     if args.missing:

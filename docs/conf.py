@@ -93,23 +93,39 @@ def _public_signature(app, what, name, obj, options, signature, return_annotatio
 
 def _skip_field_stub(app, what, name, obj, skip, options):
     """No empty entry per dataclass field: the class's ``Attributes`` section describes them
-    (as ``:ivar:``); a field with a ``#:`` comment of its own is still documented."""
+    (as ``:ivar:``); a field with a ``#:`` comment of its own is still documented. Nor for a
+    property without a docstring that the class's ``Attributes`` section describes
+    (``PebbleGameResult.n_redundant``)."""
     import dataclasses
+    import inspect
+    import re
 
+    if skip or what != "class":
+        return None
     cls = _documented_class()
-    if skip or what != "class" or not dataclasses.is_dataclass(cls):
+    if cls is None or inspect.isfunction(obj) or isinstance(obj, staticmethod | classmethod):
         return None
-    if name not in {f.name for f in dataclasses.fields(cls)}:
+    described = re.search(rf"^\s*{re.escape(name)} :", inspect.getdoc(cls) or "", re.M)
+    if isinstance(obj, property):
+        return True if described and not inspect.getdoc(obj) else None
+    if described and not dataclasses.is_dataclass(cls) and not _attr_doc(cls, name):
+        return True  # an instance attribute (``RunReader.attrs``) the class describes
+    if not dataclasses.is_dataclass(cls):
         return None
+    if name not in {f.name for f in dataclasses.fields(cls)} or _attr_doc(cls, name):
+        return None
+    return True
+
+
+def _attr_doc(cls, name: str) -> bool:
+    """The attribute ``name`` of ``cls`` has a ``#:`` comment of its own."""
     from sphinx.pycode import ModuleAnalyzer
 
     try:
         attr_docs = ModuleAnalyzer.for_module(cls.__module__).find_attr_docs()
     except Exception:  # noqa: BLE001 - no source: nothing documented by comments
-        attr_docs = {}
-    if (cls.__qualname__, name) in attr_docs:
-        return None
-    return True
+        return False
+    return (cls.__qualname__, name) in attr_docs
 
 
 # ``{jamflow-help} simulate`` renders ``jamflow simulate --help`` as it is today, so the

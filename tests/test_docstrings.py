@@ -51,6 +51,11 @@ def test_the_parser_counts_one_name_per_entry(coverage):
     assert coverage.described_names(secs["Parameters"]) == {"a", "args"}
 
 
+def test_no_entry_names_several_parameters(coverage):
+    entries, _ = coverage.all_entries()
+    assert [(e.name, names) for e in entries for names in e.combined] == []
+
+
 def test_every_public_module_imports(coverage):
     _, failed = coverage.all_entries()
     assert not failed

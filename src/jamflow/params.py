@@ -213,6 +213,7 @@ class ParameterSet:
     # ------------------------------------------------------------------ derived quantities
     @property
     def d_large(self) -> float:
+        """The large diameter, ``d_small * diameter_ratio`` (σ)."""
         return self.d_small * self.diameter_ratio
 
     @property

@@ -526,11 +526,12 @@ class RunWriter:
 
     @property
     def n_frames(self) -> int:
+        """Frames written so far (the next frame's index)."""
         return int(self.h5.attrs["n_frames"])
 
     @property
     def attrs(self) -> dict[str, Any]:
-        """The run attributes as a reader sees them (:attr:`RunReader.attrs`)."""
+        """The run attributes as a reader sees them (``attrs`` of :class:`RunReader`)."""
         return parse_attrs(self.h5.attrs)
 
     def set_attrs(self, **attrs: Any) -> None:

@@ -139,6 +139,7 @@ class WriterLock:
 
     @property
     def held(self) -> bool:
+        """This lock object holds the lock now."""
         return self._fd is not None
 
     def __enter__(self) -> WriterLock:

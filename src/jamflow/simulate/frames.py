@@ -99,6 +99,15 @@ class FrameCollector:
         Show a progress bar.
     keep_files : bool
         Keep the dumps and restart files of stored frames.
+
+    Attributes
+    ----------
+    next_frame : int
+        The first frame not yet stored.
+    unbalanced : list of int
+        The quasi-static frames stored that are not in force balance.
+    complete : bool
+        Every frame of the plan is stored.
     """
 
     def __init__(self, run: RunPlan, writer: RunWriter, first_frame: int,

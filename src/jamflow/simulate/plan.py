@@ -268,6 +268,7 @@ class RunPlan:
 
     @property
     def protocol(self) -> str:
+        """The shear protocol of the frames, ``quasistatic`` or ``finite_rate``."""
         return self.frames.protocol
 
     @property
