@@ -108,7 +108,8 @@ class ParameterSet:
     N : int
         Number of disks, even (half small, half large).
     eta_mass_scaled : bool
-        Global damping ``-eta m_i v_i`` (a rate for both species) instead of ``-eta m v_i``.
+        Global damping ``-eta m_i v_i`` (the same rate for both species) instead of
+    ``-eta v_i`` (one constant for all).
     damping : {"affine", "absolute"}
         Translational global damping relative to the affine flow, or absolute.
     rot_damping : {"affine", "absolute"}

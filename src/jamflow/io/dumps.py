@@ -353,9 +353,10 @@ def build_frame(
     meta : dict, optional
         Frame meta to store.
     colmap : dict of str to str, optional
-        Expected column name -> the name in the dumps.
+        Column name in the dumps -> the expected name.
     strain_per_step : float
-        Strain per MD step (a finite-rate run's velocities are relative to its flow); 0 at rest.
+        Box strain of one MD step (rate * dt; 0 at rest): the tolerance of the separation
+        check of a contact across y, whose forces were computed before the step's box change.
 
     Returns
     -------

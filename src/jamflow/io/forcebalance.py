@@ -85,7 +85,8 @@ class Balance:
         Parameters
         ----------
         tol : float
-            Absolute force tolerance (ε/σ), for a force-free frame.
+            Absolute tolerance of max|F| (ε/σ) and max|T| (ε), and of every contact force
+            for a force-free frame.
         rel : float
             Tolerance relative to the force scale.
 

@@ -107,7 +107,7 @@ def ingest(
     dt : float, optional
         MD timestep (τ), with ``strain_rate``.
     colmap : dict of str to str, optional
-        Expected column name -> the name in the dumps (``{"id1": "c_pp[1]"}``).
+        Column name in the dumps -> the expected name (``{"c_pp[1]": "id1"}``).
     input_file : str or Path, optional
         The LAMMPS input script, stored as text with the run.
     overwrite : bool
