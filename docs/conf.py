@@ -75,7 +75,7 @@ def _public_signature(app, what, name, obj, options, signature, return_annotatio
     if signature is None:
         return None
     annotations = app.env.temp_data.get("annotations", {}).get(name, {})
-    if dataclasses.is_dataclass(obj) and "\nAttributes\n" in (obj.__doc__ or ""):
+    if dataclasses.is_dataclass(obj) and "\nAttributes\n---" in (inspect.getdoc(obj) or ""):
         annotations.clear()
     for key in [k for k in annotations if k.startswith("_")]:
         del annotations[key]

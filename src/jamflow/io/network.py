@@ -253,9 +253,9 @@ class ContactNetwork:
     meta : dict
         Frame identifiers carried along (``origin``, ``contact_gap``, ...).
     n_particles : int
-        N.
+        Number of particles N.
     n_contacts : int
-        C.
+        Number of contacts C.
     ft_magnitude : (C,) float
         ``|ft|`` of each contact.
 

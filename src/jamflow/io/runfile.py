@@ -124,7 +124,7 @@ def index_dtype(n_particles: int) -> np.dtype:
     Parameters
     ----------
     n_particles : int
-        N.
+        Number of particles N.
 
     Returns
     -------
@@ -325,7 +325,7 @@ class Frame:
     forces_stored : bool
         ``force`` and ``torque`` were stored (else computed from the contacts).
     n_particles : int
-        N.
+        Number of particles N.
     """
 
     index: int
