@@ -20,6 +20,29 @@ def triangular_lattice(nx: int, ny: int, spacing: float = 1.0, tilt_sites: int =
     ``ny`` must be even for the lattice to close. The box is ``a = (nx d, 0)``,
     ``b = (m d, ny d sqrt(3)/2)``: a tilt of ``m = tilt_sites`` lattice spacings maps the lattice
     onto itself, so the same lattice sits in a sheared box (``|m| <= nx/2``, as LAMMPS keeps it).
+
+    Parameters
+    ----------
+    nx : int
+        Sites per row.
+    ny : int
+        Rows, even.
+    spacing : float
+        Lattice spacing d (σ).
+    tilt_sites : int
+        Tilt m of the box in lattice spacings, ``|m| <= nx/2``.
+
+    Returns
+    -------
+    positions : (nx*ny, 2) float
+        Site positions, row by row.
+    box : Box
+        The periodic box.
+
+    Raises
+    ------
+    ValueError
+        If ``ny`` is odd or ``|tilt_sites| > nx/2``.
     """
     if ny % 2:
         raise ValueError(f"ny must be even for a periodic triangular lattice, got {ny}")
@@ -35,7 +58,26 @@ def triangular_lattice(nx: int, ny: int, spacing: float = 1.0, tilt_sites: int =
 
 
 def lattice_contacts(positions, box: Box, distance: float, tol: float = 1e-6):
-    """All pairs i < j whose minimum-image distance is ``distance`` (brute force, O(N^2))."""
+    """All pairs i < j whose minimum-image distance is ``distance`` (brute force, O(N^2)).
+
+    Parameters
+    ----------
+    positions : (N, 2) float
+        Site positions (σ).
+    box : Box
+        The periodic box.
+    distance : float
+        Bond length (σ).
+    tol : float
+        Tolerance on the distance (σ).
+
+    Returns
+    -------
+    i : (P,) int
+        First site of each pair.
+    j : (P,) int
+        Second site of each pair, ``j > i``.
+    """
     n = len(positions)
     ii, jj = np.triu_indices(n, 1)
     delta = positions[jj] - positions[ii]
@@ -60,6 +102,35 @@ def lattice_network(
     Every bond is a contact with overlap ``overlap`` (radii ``(1 + overlap)/2``), normal force
     ``k_n overlap`` with ``k_n = 1`` and tangential force ``tangential_ratio * fn`` along the
     tangent. ``keep`` is the fraction of bonds kept.
+
+    Parameters
+    ----------
+    nx : int
+        Sites per row.
+    ny : int
+        Rows, even.
+    keep : float
+        Probability that a bond is kept, in [0, 1].
+    overlap : float
+        Overlap of every contact (σ), which is also its normal force (ε/σ).
+    tangential_ratio : float
+        ``ft / fn`` of every contact.
+    tilt_sites : int
+        Tilt of the box in lattice spacings.
+    rng : int or numpy.random.Generator, optional
+        Seed or generator of the dilution and the shuffle.
+    shuffle : bool
+        Put the contacts in random order.
+
+    Returns
+    -------
+    ContactNetwork
+        ``nx * ny`` disks of diameter about 1, unit density, at rest.
+
+    Raises
+    ------
+    ValueError
+        As :func:`triangular_lattice`.
     """
     rng = np.random.default_rng(rng)
     pos, box = triangular_lattice(nx, ny, tilt_sites=tilt_sites)
@@ -108,6 +179,24 @@ def overlap_network(
     gas the pair (a, b) overlaps with probability ``pi (r_a + r_b)^2 / L^2``. Disk numbers are
     random in space (as LAMMPS atom ids are) and contacts come in random order. Normal forces
     are the overlaps (k_n = 1); tangential forces are ``tangential_ratio * fn``.
+
+    Parameters
+    ----------
+    n : int
+        Number of disks.
+    z : float
+        Target mean number of overlaps per disk.
+    tangential_ratio : float
+        ``ft / fn`` of every contact.
+    rng : int or numpy.random.Generator, optional
+        Seed or generator.
+    bidisperse : bool
+        The SI's 50:50 mixture of diameters 1 and 1.4 (else all diameter 1).
+
+    Returns
+    -------
+    ContactNetwork
+        The overlapping pairs as contacts, unit density, at rest.
     """
     from scipy.spatial import cKDTree  # scipy is a dependency (pseudo-frictional LP)
 
@@ -132,3 +221,55 @@ def overlap_network(
         pos, radius, Box(side, side, 0.0), pairs[:, 0], pairs[:, 1], fn=overlap,
         ft=tangential_ratio * overlap, masses=np.pi * radius**2, velocities=np.zeros_like(pos),
     )
+
+
+def write_lattice_run(path, n_frames: int = 3, nx: int = 6, ny: int = 6,
+                      strain_step: float = 0.01, mu: float = 1.0):
+    """A small run file of intact lattice frames (:func:`lattice_network`), for examples.
+
+    Every frame is the same lattice, labelled with the strain ``k * strain_step`` (a file to
+    read, not a sheared packing), under the run attributes of a quasi-static run of friction
+    ``mu``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The run file to write (replaced if it exists).
+    n_frames : int
+        Frames to write.
+    nx : int
+        Lattice sites along x.
+    ny : int
+        Lattice rows, even.
+    strain_step : float
+        Strain between frames.
+    mu : float
+        Friction coefficient recorded in the run's parameters.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    from pathlib import Path
+
+    from jamflow.io.runfile import FrameData, RunWriter
+
+    path = Path(path)
+    net = lattice_network(nx, ny, shuffle=False)
+    n = net.n_particles
+    attrs = {"protocol": "quasistatic", "rate": 0.0, "seed": 0, "params": {"mu": mu},
+             "status": "running"}
+    with RunWriter.create(path, attrs) as writer:
+        for k in range(n_frames):
+            strain = k * strain_step
+            arrays = {
+                "id": np.arange(1, n + 1), "type": np.ones(n, np.int64), "radius": net.radii,
+                "mass": net.masses, "pos": net.positions, "image": np.zeros((n, 2), np.int64),
+                "vel": np.zeros((n, 2)), "omega": np.zeros(n), "ci": net.i, "cj": net.j,
+                "fn": net.fn, "ft": net.ft, "branch": net.branch, "shift": net.shift,
+            }
+            writer.append(FrameData(k, strain, 100 * k, net.box, arrays,
+                                    meta={"converged": True, "relax_steps": 0}))
+        writer.set_attrs(status="complete")
+    return path
