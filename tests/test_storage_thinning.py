@@ -98,7 +98,7 @@ def test_bad_store_options(tmp_path):
     assert parse_row_analysis(VARIANTS[1]) == {
         "mu": None, "epsilon": 0.05, "weak_as_sliding": True, "contacts": "force", "k": 3,
         "l": 2, "rattler_rule": None, "pseudo_mu": None, "contact_gap": None,
-        "pseudo_rule": None}
+        "pseudo_rule": None, "frame_analysis": None}
     assert parse_row_analysis("--pseudo-frictional")["pseudo_mu"] == "inf"
 
 

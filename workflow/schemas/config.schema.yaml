@@ -173,41 +173,11 @@ properties:
     additionalProperties: false
     default: {}
     x-field-group: analysis
+    # The settings themselves (epsilon, weak_as_sliding, contacts, k, l, rattler_rule,
+    # contact_gap, pseudo_rule, frame_analysis) are declared once, in
+    # src/jamflow/analysis/options.py (OPTIONS): jamflow.campaign.schema adds their specs here.
+    # These keys make several variants of them.
     properties:
-      epsilon:
-        description: "Mobilization threshold, mobilized when |f_t|/|f_n| > mu - epsilon. null takes the SI's 1e-12 (mu = 1) or 1e-8 (mu = 0.1)."
-        type: [number, "null"]
-        minimum: 0
-        default: null
-      weak_as_sliding:
-        description: "Also count contacts with |f_n| < 1e-7 as sliding (SI section V.B)."
-        type: boolean
-        default: false
-      contacts:
-        description: "Which contacts count for rattlers, Z and the graph. geometric = every touching pair; force = only |f| >= 1e-7."
-        type: string
-        enum: [geometric, force]
-        default: geometric
-      k:
-        description: "Pebbles per particle; null picks 3 with friction, 2 without."
-        type: [integer, "null"]
-        minimum: 1
-        default: null
-      l:
-        description: "Trivial motions; null picks 2 (periodic box). (3, 3) is Henkes et al. 2016."
-        type: [integer, "null"]
-        minimum: 0
-        default: null
-      rattler_rule:
-        description: >
-          Rattler removal with friction, recursive: angle = also two-contact particles at an
-          angle below pi - 2 atan(mu) (SI section III, for force-balanced frames); one_contact =
-          only particles with one contact (SI Fig. 3, finite rate). null takes the SI's choice:
-          one_contact for finite_rate entries, angle for quasistatic ones. mu = 0 always removes
-          particles with fewer than 3 contacts.
-        type: [string, "null"]
-        enum: [angle, one_contact, null]
-        default: null
       epsilon_scan:
         description: "Extra epsilons analysed on every quasistatic entry (SI Fig. 5 uses 1e-3, 1e-6, 1e-8)."
         type: array
@@ -221,29 +191,11 @@ properties:
             - {type: number, exclusiveMinimum: 0}
             - {type: string, enum: [inf]}
         default: [inf, 1.0]
-      contact_gap:
-        description: >
-          Contacts of the pseudo-frictional analysis by gap: every pair with surface gap
-          |r_ij| - (R_i + R_j) < contact_gap x small diameter, from the stored positions in the
-          sheared box. null: the stored contacts (the overlaps a force-free frame keeps where
-          its quench stopped). Part of the analysis directory name (contacts~gap1e-04).
-        type: [number, "null"]
-        exclusiveMinimum: 0
-        default: 1.0e-4
       contact_gap_scan:
         description: "Further contact gaps of the pseudo-frictional analysis, each a variant of its own (docs/guide/pseudo-frictional.md scans 1e-6, 1e-3, 1e-2)."
         type: array
         items: {type: number, exclusiveMinimum: 0}
         default: []
-      pseudo_rule:
-        description: >
-          The force solution that decides which contacts the pseudo-frictional analysis with
-          finite friction mobilizes: least_friction = the vertex of the Coulomb linear program
-          with the least total |f_t| (contacts on the Coulomb limit there are mobilized);
-          forced = only contacts that every balanced network loads to the Coulomb limit.
-        type: string
-        enum: [least_friction, forced]
-        default: least_friction
   limits:
     description: >
       The largest job this campaign may ask for; the dry run refuses an entry whose simulate,

@@ -403,7 +403,8 @@ class FrameAnalysis:
     identifiers (strain, frame index, convergence flags...) copied into the row ahead of the
     analysis numbers. In place of a network a pair may carry a dict: the analysis columns
     recorded for a frame whose contacts were thinned away (``store_every``), taken as they
-    are. Subclasses may extend :meth:`single_frame` to add columns.
+    are. Subclasses may extend :meth:`prepare`, :meth:`single_frame` and :meth:`conclude`
+    to add columns; :func:`load_frame_analysis` finds one by name for the workflow.
     """
 
     def __init__(self, params: AnalysisParams, progress: bool = False, total: int | None = None):
@@ -412,9 +413,38 @@ class FrameAnalysis:
         self.total = total
 
     def prepare(self):
+        """Start a run of the analysis: called once by :meth:`run` before the first frame.
+
+        The base class starts the list of rows, ``self.rows``. A subclass may override it to
+        set up state of its own (counters, accumulators); it must call ``super().prepare()``.
+        """
         self.rows: list[dict] = []
 
     def single_frame(self, meta: dict, network: ContactNetwork) -> dict:
+        """The row of one frame: ``meta`` followed by the analysis numbers.
+
+        Parameters
+        ----------
+        meta : dict
+            The frame's identity columns (set, protocol, rate, seed, strain, frame, ...).
+        network : ContactNetwork
+            The frame's contacts.
+
+        Returns
+        -------
+        dict
+            The row: ``meta``, then the columns ``ROW_COLUMNS`` (a quasi-static frame without
+            finite forces does not percolate, ``quasistatic_rigidity``).
+
+        Notes
+        -----
+        The place for a per-frame quantity of your own: a subclass overrides it, calls
+        ``super().single_frame(meta, network)`` and adds columns to the row it returns. Named
+        in a config (``analysis: {frame_analysis: "module:Class"}``) or given to ``jamflow
+        analyze --frame-analysis``, the subclass makes every row of the standard analysis, so
+        its columns reach the per-frame tables and, if numeric, the aggregate. Rows of frames
+        thinned by ``store_every`` are made by the same method when the simulation runs.
+        """
         result = analyze_frame(network, self.params)
         row = dict(meta)
         row.update(result.row)
@@ -423,6 +453,13 @@ class FrameAnalysis:
         return row
 
     def conclude(self):
+        """Finish a run: called once by :meth:`run` after the last frame.
+
+        The base class turns ``self.rows`` into the table ``self.results`` (a pandas
+        DataFrame), which :meth:`run` returns. A subclass may override it to add columns that
+        need every frame (e.g. a difference to the previous frame) after calling
+        ``super().conclude()``, or to replace ``self.results``.
+        """
         import pandas as pd
 
         self.results = pd.DataFrame(self.rows)
@@ -441,3 +478,29 @@ class FrameAnalysis:
                 self.rows.append(self.single_frame(meta, network))
         self.conclude()
         return self.results
+
+
+def load_frame_analysis(spec: str | None) -> type[FrameAnalysis]:
+    """The :class:`FrameAnalysis` subclass named ``spec``, ``"module:Class"``
+    (``"mypkg.analysis:MyAnalysis"``); None is :class:`FrameAnalysis` itself.
+
+    A ValueError says why a name cannot be used: not of the form ``module:Class``, a module
+    that cannot be imported, no such class, or a class that is not a FrameAnalysis subclass.
+    """
+    if spec is None:
+        return FrameAnalysis
+    import importlib
+
+    module_name, sep, class_name = str(spec).partition(":")
+    if not sep or not module_name or not class_name.isidentifier():
+        raise ValueError(f"{spec!r} is not of the form 'module:Class'")
+    try:
+        module = importlib.import_module(module_name)
+    except Exception as exc:  # noqa: BLE001 - any failure of the user's module
+        raise ValueError(f"cannot import {module_name!r} ({exc}); is it on PYTHONPATH?") from None
+    cls = getattr(module, class_name, None)
+    if cls is None:
+        raise ValueError(f"module {module_name!r} has no {class_name!r}")
+    if not (isinstance(cls, type) and issubclass(cls, FrameAnalysis)):
+        raise ValueError(f"{spec!r} is not a subclass of jamflow.analysis.frame.FrameAnalysis")
+    return cls

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from jamflow.analysis.frame import AnalysisParams, FrameAnalysis
+from jamflow.analysis.frame import AnalysisParams, FrameAnalysis, load_frame_analysis
 from jamflow.analysis.pseudofrictional import (
     DEFAULT_PSEUDO_RULE,
     PSEUDO_EPSILON,
@@ -48,7 +48,8 @@ def run_identity(attrs: dict) -> dict:
 def run_analysis(attrs: dict, path: str | Path = "run", mu: float | None = None,
                  rattler_rule: str | None = None, pseudo_mu: float | str | None = None,
                  contact_gap: float | None = None, pseudo_rule: str | None = None,
-                 progress: bool = False, total: int | None = None, **settings
+                 progress: bool = False, total: int | None = None,
+                 frame_analysis: str | None = None, **settings
                  ) -> tuple[FrameAnalysis, dict, str]:
     """The analysis of a run's frames, the identity columns of its rows, and its row key.
 
@@ -57,12 +58,15 @@ def run_analysis(attrs: dict, path: str | Path = "run", mu: float | None = None,
     sets the streaming profile of the kinetic stress. ``settings`` are the other fields of
     :class:`~jamflow.analysis.frame.AnalysisParams` (``epsilon``, ``contacts``, ``k``, ...);
     ``pseudo_mu`` selects the pseudo-frictional analysis, with its contacts by gap
-    ``contact_gap`` and its force solution ``pseudo_rule`` (both only there). The key names
-    every setting: it is
+    ``contact_gap`` and its force solution ``pseudo_rule`` (both only there).
+    ``frame_analysis`` (``"module:Class"``, :func:`~jamflow.analysis.frame.load_frame_analysis`)
+    names the :class:`~jamflow.analysis.frame.FrameAnalysis` subclass that makes the standard
+    rows. The key names every setting: it is
     under this name that a thinned frame keeps its row (:func:`thinned_rows`), which
     ``FrameAnalysis.run`` takes in place of a network.
     """
     params = attrs.get("params", {}) or {}
+    settings = {name: value for name, value in settings.items() if value is not None}
     if mu is None:
         if "mu" not in params:
             raise KeyError(f"{path}: the run records no friction coefficient 'mu'; pass --mu")
@@ -74,9 +78,12 @@ def run_analysis(attrs: dict, path: str | Path = "run", mu: float | None = None,
                                 **settings)
     identity.update({"mu": mu, "epsilon": ana_params.resolved_epsilon,
                      "analysis_mode": STANDARD_MODE, "pseudo_mu": math.nan})
-    analysis = FrameAnalysis(ana_params, progress=progress, total=total)
-    extra = {}
+    analysis = load_frame_analysis(frame_analysis)(ana_params, progress=progress, total=total)
+    extra = {} if frame_analysis is None else {"frame_analysis": frame_analysis}
     if pseudo_mu is not None:
+        if frame_analysis is not None:
+            raise ValueError("--frame-analysis applies to the standard analysis only; the "
+                             "pseudo-frictional one has its own")
         analysis = _pseudo_analysis(path, ana_params, pseudo_mu, settings.get("epsilon"),
                                     contact_gap, pseudo_rule, progress, total)
         identity.update({"epsilon": PSEUDO_EPSILON, "analysis_mode": PSEUDO_MODE,
@@ -148,21 +155,17 @@ def relaxation_columns(fmeta: dict, arrays: dict, params: dict) -> dict:
 
 def analyze_run(
     path: str | Path,
-    mu: float | None = None,
-    epsilon: float | None = None,
-    weak_as_sliding: bool = False,
-    contacts: str = "geometric",
-    k: int | None = None,
-    l: int | None = None,
-    rattler_rule: str | None = None,
     labels: dict | None = None,
     progress: bool = False,
-    pseudo_mu: float | None = None,
-    contact_gap: float | None = None,
-    pseudo_rule: str | None = None,
+    **settings,
 ) -> pd.DataFrame:
-    """Per-frame table of a run. ``mu`` defaults to the run's parameter set, ``rattler_rule``
-    to the SI's rule for the run's protocol
+    """Per-frame table of a run.
+
+    ``settings`` are the analysis settings, keywords named by
+    :data:`jamflow.analysis.options.OPTIONS` (``mu``, ``epsilon``, ``weak_as_sliding``,
+    ``contacts``, ``k``, ``l``, ``rattler_rule``, ``pseudo_mu``, ``contact_gap``,
+    ``pseudo_rule``, ``frame_analysis``); None or left out takes the default. ``mu`` defaults
+    to the run's parameter set, ``rattler_rule`` to the SI's rule for the run's protocol
     (:func:`jamflow.analysis.rattlers.default_rattler_rule`). The run's shear rate sets the
     streaming profile of the kinetic stress.
 
@@ -181,11 +184,8 @@ def analyze_run(
         raise FileNotFoundError(f"no run file {path}")
     with open_run(path) as run:
         attrs = dict(run.attrs)
-        analysis, identity, key = run_analysis(
-            attrs, path, mu=mu, pseudo_mu=pseudo_mu, contact_gap=contact_gap,
-            pseudo_rule=pseudo_rule, progress=progress,
-            total=len(run), epsilon=epsilon, weak_as_sliding=weak_as_sliding,
-            contacts=contacts, k=k, l=l, rattler_rule=rattler_rule)
+        analysis, identity, key = run_analysis(attrs, path, progress=progress, total=len(run),
+                                               **settings)
         identity.update(labels or {})
 
         def frames():

@@ -29,6 +29,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from jamflow.analysis.frame import AnalysisParams
+from jamflow.analysis.options import (
+    CAMPAIGN_OPTIONS,
+    FRAME_OPTIONS,
+    OPTION,
+    command_line,
+    folder_name,
+)
 from jamflow.analysis.pseudofrictional import (
     DEFAULT_PSEUDO_RULE,
     PSEUDO_EPSILON,
@@ -40,8 +47,10 @@ from jamflow.analysis.rattlers import default_rattler_rule
 from jamflow.params import converged_dt, get_parameter_set
 
 PROTOCOLS = ("finite_rate", "quasistatic")
-ANALYSIS_KEYS = ("epsilon", "weak_as_sliding", "contacts", "k", "l", "rattler_rule",
-                 "pseudo_frictional", "contact_gap", "contact_gap_scan", "pseudo_rule")
+#: the keys of a config's ``analysis``: the settings of jamflow.analysis.options (those with a
+#: config key) and the lists that make variants of them
+ANALYSIS_KEYS = tuple(o.name for o in CAMPAIGN_OPTIONS if o.schema is not None) + (
+    "pseudo_frictional", "contact_gap_scan")
 #: the keys that set the pseudo-frictional variants only (SI Fig. 6c-d)
 PSEUDO_KEYS = ("pseudo_frictional", "contact_gap", "contact_gap_scan", "pseudo_rule")
 #: contacts by gap of the pseudo-frictional analysis when the config says nothing: delta (units
@@ -51,14 +60,6 @@ DEFAULT_CONTACT_GAP = 1e-4
 
 class ConfigError(ValueError):
     """A config that cannot describe a campaign; the message names the key."""
-
-
-def format_number(x: float) -> str:
-    """Short exact path form of a number: ``5e-04``, ``1e-12``, ``2.5e-05``; 0 is ``0``."""
-    if x == 0:
-        return "0"
-    short = f"{x:.0e}"
-    return short if float(short) == x else f"{x:.6g}"
 
 
 #: significant digits of a rate's folder name (:func:`format_rate`)
@@ -91,54 +92,46 @@ def check_rate(rate: float, where: str) -> float:
     return rate
 
 
-@dataclass(frozen=True)
 class AnalysisSettings:
-    """Settings of one analysis variant of a run (see
-    :class:`jamflow.analysis.frame.AnalysisParams`)."""
+    """Settings of one analysis variant of a run: a value for each setting of
+    :data:`jamflow.analysis.options.CAMPAIGN_OPTIONS` (None where it does not apply), read as
+    attributes (``settings.epsilon``, ``settings.pseudo_mu``). Its folder name :attr:`key`
+    and its analyze options :meth:`cli_args` are made from that table."""
 
-    epsilon: float
-    weak_as_sliding: bool
-    contacts: str
-    k: int
-    l: int
-    #: friction of the pseudo-frictional analysis of a frictionless run (SI Fig. 6c-d), or None
-    pseudo_mu: float | None = None
-    rattler_rule: str = "angle"
-    #: pseudo-frictional contacts by gap (delta, units of the small diameter), or None: the
-    #: stored contacts that ``contacts`` counts
-    contact_gap: float | None = None
-    #: pseudo-frictional force solution (jamflow.analysis.pseudofrictional.PSEUDO_RULES)
-    pseudo_rule: str | None = None
+    def __init__(self, **values):
+        unknown = sorted(set(values) - {o.name for o in CAMPAIGN_OPTIONS})
+        if unknown:
+            raise TypeError(f"AnalysisSettings: no analysis setting(s) {unknown}")
+        self.__dict__["values"] = {o.name: values.get(o.name) for o in CAMPAIGN_OPTIONS}
+
+    def __getattr__(self, name: str):
+        try:
+            return self.__dict__["values"][name]
+        except KeyError:
+            raise AttributeError(f"AnalysisSettings has no setting {name!r}") from None
+
+    def __setattr__(self, name, value):
+        raise AttributeError("AnalysisSettings is immutable")
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, AnalysisSettings) and self.values == other.values
+
+    def __hash__(self) -> int:
+        return hash(tuple(self.values.items()))
+
+    def __repr__(self) -> str:
+        given = ", ".join(f"{k}={v!r}" for k, v in self.values.items() if v is not None)
+        return f"AnalysisSettings({given})"
 
     @property
     def key(self) -> str:
-        contacts = (self.contacts if self.contact_gap is None
-                    else f"gap{format_number(self.contact_gap)}")
-        key = (f"eps~{format_number(self.epsilon)}_weak~{int(self.weak_as_sliding)}"
-               f"_contacts~{contacts}_kl~{self.k}-{self.l}")
-        if self.pseudo_mu is not None:
-            key += f"_pseudo~{format_pseudo_mu(self.pseudo_mu)}_rule~{self.pseudo_rule}"
-        else:
-            key += f"_rattlers~{self.rattler_rule}"
-        return key
+        """The variant's folder name (:func:`jamflow.analysis.options.folder_name`)."""
+        return folder_name(self.values)
 
     def cli_args(self) -> str:
-        # pseudo-frictional: its epsilon is not an input (jamflow.analysis.pseudofrictional)
-        if self.pseudo_mu is not None:
-            contacts = (f"--contacts {self.contacts}" if self.contact_gap is None
-                        else f"--contact-gap {self.contact_gap!r}")
-            return (f"{contacts} --k {self.k} --l {self.l} --pseudo-frictional"
-                    f" --pseudo-mu {self.pseudo_mu!r} --pseudo-rule {self.pseudo_rule}")
-        args = f"--epsilon {self.epsilon!r} --contacts {self.contacts} --k {self.k} --l {self.l}"
-        args += f" --rattler-rule {self.rattler_rule}"
-        if self.weak_as_sliding:
-            args += " --weak-as-sliding"
-        return args
-
-
-def format_pseudo_mu(mu: float) -> str:
-    """Path form of a pseudo-frictional mu: ``inf``, ``1``, ``0.5``."""
-    return f"{mu:g}"
+        """The variant's ``jamflow analyze`` options
+        (:func:`jamflow.analysis.options.command_line`)."""
+        return command_line(self.values)
 
 
 @dataclass(frozen=True)
@@ -403,22 +396,29 @@ def _analysis_variants(where: str, mu: float, analysis: dict, scan, protocol: st
     unknown = sorted(set(analysis) - set(ANALYSIS_KEYS))
     if unknown:
         raise ConfigError(f"{where}.analysis: unknown key(s) {unknown}; allowed: {ANALYSIS_KEYS}")
+    for name, value in analysis.items():
+        check = OPTION[name].check if name in OPTION else None
+        if check is not None and value is not None:
+            try:
+                check(value)
+            except ValueError as exc:
+                raise ConfigError(f"{where}.analysis.{name}: {exc}") from None
+    # the settings of AnalysisParams given by the config; those left out keep its defaults
+    given = {o.name: analysis[o.name] for o in FRAME_OPTIONS if analysis.get(o.name) is not None}
+    given["rattler_rule"] = given.get("rattler_rule") or default_rattler_rule(protocol)
+    others = {o.name: analysis.get(o.name) for o in CAMPAIGN_OPTIONS
+              if not o.frame and o.name not in PSEUDO_KEYS}
     variants = []
     epsilons = [analysis.get("epsilon")] + [float(e) for e in scan]
     for eps in epsilons:
         try:
-            ap = AnalysisParams(
-                mu=mu, epsilon=eps,
-                weak_as_sliding=bool(analysis.get("weak_as_sliding", False)),
-                contacts=str(analysis.get("contacts", "geometric")),
-                k=analysis.get("k"), l=analysis.get("l"),
-                rattler_rule=analysis.get("rattler_rule") or default_rattler_rule(protocol),
-            )
+            ap = AnalysisParams(mu=mu, **{**given, "epsilon": eps})
         except ValueError as exc:
             raise ConfigError(f"{where}.analysis: {exc}") from None
-        k, l = ap.kl
-        s = AnalysisSettings(ap.resolved_epsilon, ap.weak_as_sliding, ap.contacts, k, l,
-                             rattler_rule=ap.rattler_rule)
+        values = {o.name: getattr(ap, o.name) for o in FRAME_OPTIONS}
+        values["epsilon"] = ap.resolved_epsilon
+        values["k"], values["l"] = ap.kl
+        s = AnalysisSettings(**values, **others)
         if s not in variants:
             variants.append(s)
     return variants
@@ -458,7 +458,8 @@ def _pseudo_variants(where: str, analysis: dict, pseudo: dict) -> list[AnalysisS
                 raise ConfigError(f"{where}.analysis.contact_gap: contacts by gap replace the "
                                   f"contact list; set contact_gap: null to use contacts: "
                                   f"{ap.contacts}")
-            s = AnalysisSettings(PSEUDO_EPSILON, False, ap.contacts, k, l, pseudo_mu=mu,
+            s = AnalysisSettings(epsilon=PSEUDO_EPSILON, weak_as_sliding=False,
+                                 contacts=ap.contacts, k=k, l=l, pseudo_mu=mu,
                                  contact_gap=gap, pseudo_rule=rule)
             if s not in variants:
                 variants.append(s)

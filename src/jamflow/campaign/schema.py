@@ -79,6 +79,14 @@ def load_schema(path: str | Path) -> dict:
     return yaml.safe_load(Path(path).read_text())
 
 
+#: the field group of the analysis settings (the global ``analysis:`` and each entry's)
+ANALYSIS_GROUP = "analysis"
+
+
+def _grouped_as(schema: Any, group: str) -> bool:
+    return any(obj[FIELD_GROUP] == group for obj in _grouped(schema))
+
+
 def _grouped(schema: Any) -> list[dict]:
     """Every object schema with a :data:`FIELD_GROUP`, anywhere in ``schema``."""
     found = []
@@ -95,8 +103,14 @@ def _grouped(schema: Any) -> list[dict]:
 
 def field_group_specs(schema: dict) -> dict[str, dict[str, dict]]:
     """group -> field -> spec: the union of the field specs of every object of each group (a
-    field defined in two objects of a group must be defined alike)."""
+    field defined in two objects of a group must be defined alike). The ``analysis`` group
+    starts from the settings' own specs (:func:`jamflow.analysis.options.schema_properties`):
+    they are declared there, not in the schema file."""
+    from jamflow.analysis.options import schema_properties
+
     groups: dict[str, dict[str, dict]] = {}
+    if _grouped_as(schema, ANALYSIS_GROUP):
+        groups[ANALYSIS_GROUP] = schema_properties()
     for obj in _grouped(schema):
         specs = groups.setdefault(obj[FIELD_GROUP], {})
         for name, spec in (obj.get("properties") or {}).items():

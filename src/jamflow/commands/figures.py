@@ -24,6 +24,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from jamflow.analysis.options import FRAME_OPTIONS, add_analysis_arguments, frame_settings
+
 FIGURES = ("fig1b", "fig2", "fig3", "fig4", "fig5", "fig6", "fig6_strain", "relaxation",
            "diagnostics", "packing", "all", "redraw")
 
@@ -144,19 +146,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
             p.add_argument("--strain-range", type=float, nargs=2, default=None,
                            metavar=("LO", "HI"), help="pool only frames with LO <= strain <= HI")
         p.add_argument("--mu", type=float, default=None, help="default: the run's parameter set")
-        # The analysis settings; fig1b uses only --contacts (which contacts count).
-        p.add_argument(
-            "--contacts",
-            choices=("geometric", "force"),
-            default="geometric",
-            help="which contacts count (default geometric)",
-        )
-        p.add_argument("--epsilon", type=float, default=None, help="default: the SI's for mu")
-        p.add_argument("--weak-as-sliding", action="store_true")
-        p.add_argument("--k", type=int, default=None)
-        p.add_argument("--l", type=int, default=None)
-        p.add_argument("--rattler-rule", choices=("angle", "one_contact"), default="angle",
-                       help="rattlers with friction (see jamflow analyze; default angle)")
+        # The analysis settings of jamflow analyze (jamflow.analysis.options.FRAME_OPTIONS);
+        # fig1b uses only --contacts (which contacts count). --rattler-rule: default angle.
+        add_analysis_arguments(p, FRAME_OPTIONS)
         p.add_argument("--title", default=None)
         _add_out(p)
 
@@ -306,15 +298,7 @@ def _labels_for_packing(args, network, labels, mu):
         raise ValueError(f"{args.network}: no labels and no mu stored; give --mu to analyse it")
     from jamflow.analysis.frame import AnalysisParams, analyze_frame
 
-    params = AnalysisParams(
-        mu=mu,
-        epsilon=args.epsilon,
-        weak_as_sliding=args.weak_as_sliding,
-        k=args.k,
-        l=args.l,
-        contacts=args.contacts,
-        rattler_rule=args.rattler_rule,
-    )
+    params = AnalysisParams(mu=mu, **frame_settings(args))
     return analyze_frame(network, params)
 
 
