@@ -27,6 +27,7 @@ import pandas as pd
 import pytest
 
 from jamflow.analysis.options import FRAME_OPTIONS, OPTIONS, parse_analysis_options
+from jamflow.analysis.run import row_key_settings, run_analysis
 from jamflow.campaign.config import Campaign, ConfigError
 from jamflow.campaign.schema import (
     ConfigSchemaError,
@@ -37,7 +38,7 @@ from jamflow.campaign.schema import (
 )
 from jamflow.cli import build_parser, main
 from jamflow.io.network import Box
-from jamflow.io.runfile import FrameData, RunWriter
+from jamflow.io.runfile import FrameData, RunWriter, open_run
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
@@ -219,6 +220,13 @@ row = analyze_frame(net, AnalysisParams(mu=1.0)).row
 want, _ = reference_frame.analyze(net, 1.0, 1e-12)
 assert set(row) == set(want) == set(ROW_COLUMNS), set(row) ^ set(want)
 result = {"reference": [row["n_strong"], want["n_strong"]]}
+from jamflow.analysis.run import run_analysis
+from jamflow.io.runfile import open_run
+
+with open_run(run) as r:
+    attrs = dict(r.attrs)
+# a thinned frame's row key: at the new setting's default as before it, set a new one
+result["row_keys"] = [run_analysis(attrs)[2], run_analysis(attrs, strong_force=0.1)[2]]
 for args, name in (([], "default"), (["--strong-force", "0.1"], "set")):
     assert main(["analyze", run, "--out", f"{out}/{name}.csv", "--no-progress", *args]) == 0
     result[name] = pd.read_csv(f"{out}/{name}.csv")["n_strong"].tolist()
@@ -273,6 +281,11 @@ def test_a_new_setting_and_quantity_touch_the_files_the_page_names(tmp_path):
     got = json.loads(out.stdout.splitlines()[-1])
     assert got["default"] == [0, 1, 1] and got["set"] == [1, 1, 1]
     assert got["reference"][0] == got["reference"][1] > 0
+    with open_run(run) as r:
+        analysis, _, before = run_analysis(dict(r.attrs))
+    assert row_key_settings(analysis.params) == analysis.params.as_dict()  # today's keys
+    assert got["row_keys"][0] == before != got["row_keys"][1]
+    assert json.loads(got["row_keys"][1])["strong_force"] == 0.1
     todays = json.loads((ROOT / "tests" / "data" / "analysis_variants.json").read_text())
     assert got["keys"]["None"] == todays["config.yaml"]["IV"][:-1]  # at its default: as today
     for (key, args), (key0, args0) in zip(got["keys"]["0.1"], got["keys"]["None"], strict=True):

@@ -8,6 +8,7 @@ to the rows, and returns a pandas DataFrame.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -92,9 +93,23 @@ def run_analysis(attrs: dict, path: str | Path = "run", mu: float | None = None,
     elif contact_gap is not None or pseudo_rule is not None:
         raise ValueError("--contact-gap and --pseudo-rule apply to the pseudo-frictional "
                          "analysis only (add --pseudo-frictional)")
-    key = json.dumps({**ana_params.as_dict(), "analysis_mode": identity["analysis_mode"],
+    key = json.dumps({**row_key_settings(ana_params), "analysis_mode": identity["analysis_mode"],
                       "pseudo_mu": identity["pseudo_mu"], **extra}, sort_keys=True)
     return analysis, identity, key
+
+
+#: the fields of AnalysisParams that every thinned frame's row key names; a field added since
+#: is named only where it differs from its default, so rows recorded before it are still found
+ROW_KEY_FIELDS = ("mu", "epsilon", "weak_as_sliding", "weak_threshold", "contacts",
+                  "finite_force", "k", "l", "rattler_rule", "shear_rate")
+
+
+def row_key_settings(params: AnalysisParams) -> dict:
+    """The settings a row key names (:data:`ROW_KEY_FIELDS`, then any other field of
+    ``params`` away from its default)."""
+    defaults = {f.name: f.default for f in dataclasses.fields(AnalysisParams)}
+    return {name: value for name, value in params.as_dict().items()
+            if name in ROW_KEY_FIELDS or value != defaults.get(name)}
 
 
 def frame_meta(fr, identity: dict, q: int, attrs: dict) -> dict:
