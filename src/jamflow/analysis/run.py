@@ -30,6 +30,19 @@ from jamflow.params import QS_TOL_REL
 
 
 def run_identity(attrs: dict) -> dict:
+    """The identity columns of a run's rows.
+
+    Parameters
+    ----------
+    attrs : dict
+        The run's attributes (``set``, ``protocol``, ``rate``, ``seed`` and its parameter set
+        under ``"params"``).
+
+    Returns
+    -------
+    dict
+        ``set``, ``protocol``, ``rate`` (0 for quasi-static runs), ``seed``, ``N`` and ``phi``.
+    """
     params = attrs.get("params", {}) or {}
     rate = attrs.get("rate")
     protocol = attrs.get("protocol", "")
@@ -65,6 +78,43 @@ def run_analysis(attrs: dict, path: str | Path = "run", mu: float | None = None,
     rows. The key names every setting: it is
     under this name that a thinned frame keeps its row (:func:`thinned_rows`), which
     ``FrameAnalysis.run`` takes in place of a network.
+
+    Parameters
+    ----------
+    attrs : dict
+        The run's attributes.
+    path : str or Path
+        The run file's name, for error messages.
+    mu : float, optional
+        Friction coefficient; default the run's.
+    rattler_rule : {"angle", "one_contact"}, optional
+        Rattler rule; default the SI's for the run's protocol.
+    pseudo_mu : float or "inf", optional
+        Run the pseudo-frictional analysis with this friction.
+    contact_gap : float, optional
+        Pseudo-frictional contacts by gap, in units of σ.
+    pseudo_rule : str, optional
+        Pseudo-frictional force solution (``least_friction`` or ``forced``).
+    progress : bool
+        Show a progress bar.
+    total : int, optional
+        Number of frames, for the progress bar.
+    frame_analysis : str, optional
+        ``"module:Class"`` of a FrameAnalysis subclass.
+    **settings
+        Other fields of AnalysisParams.
+
+    Returns
+    -------
+    tuple of (FrameAnalysis, dict, str)
+        The analysis, the identity columns of its rows and its row key.
+
+    Raises
+    ------
+    KeyError
+        If the run records no ``mu`` and none is given.
+    ValueError
+        If pseudo-frictional settings are given without ``pseudo_mu``, or do not apply.
     """
     params = attrs.get("params", {}) or {}
     settings = {name: value for name, value in settings.items() if value is not None}
@@ -106,15 +156,43 @@ ROW_KEY_FIELDS = ("mu", "epsilon", "weak_as_sliding", "weak_threshold", "contact
 
 def row_key_settings(params: AnalysisParams) -> dict:
     """The settings a row key names (:data:`ROW_KEY_FIELDS`, then any other field of
-    ``params`` away from its default)."""
+    ``params`` away from its default).
+
+    Parameters
+    ----------
+    params : AnalysisParams
+        The analysis settings of a row.
+
+    Returns
+    -------
+    dict
+        Setting name -> value, as the row key spells them.
+    """
     defaults = {f.name: f.default for f in dataclasses.fields(AnalysisParams)}
     return {name: value for name, value in params.as_dict().items()
             if name in ROW_KEY_FIELDS or value != defaults.get(name)}
 
 
 def frame_meta(fr, identity: dict, q: int, attrs: dict) -> dict:
-    """The identity, frame and relaxation columns that open a frame's row (``attrs``: the
-    run's attributes)."""
+    """The identity, frame and relaxation columns that open a frame's row.
+
+    Parameters
+    ----------
+    fr : jamflow.io.runfile.Frame
+        The frame.
+    identity : dict
+        The run's identity columns (:func:`run_identity` plus the analysis's).
+    q : int
+        The frame's position in the run, used when the frame has no ``index``.
+    attrs : dict
+        The run's attributes (its parameter set under ``"params"``).
+
+    Returns
+    -------
+    dict
+        ``identity`` with ``frame``, ``strain``, ``converged``, ``relax_steps`` and the
+        columns of :func:`relaxation_columns`.
+    """
     meta = dict(identity)
     meta["frame"] = int(getattr(fr, "index", q))
     meta["strain"] = float(fr.strain)
@@ -128,7 +206,18 @@ def frame_meta(fr, identity: dict, q: int, attrs: dict) -> dict:
 def frame_network(fr):
     """The network a frame's row is computed from: one function for the kept frames of
     :func:`analyze_run` and the thinned frames of :func:`thinned_rows`, so both give the same
-    row."""
+    row.
+
+    Parameters
+    ----------
+    fr : jamflow.io.runfile.Frame
+        The frame.
+
+    Returns
+    -------
+    ContactNetwork
+        Its contact network, with the streaming profile's origin in ``meta["origin"]``.
+    """
     net = fr.network
     net.meta.setdefault("origin", tuple(fr.origin))  # ylo of the streaming profile
     return net
@@ -137,7 +226,22 @@ def frame_network(fr):
 def thinned_rows(frame, attrs: dict, variants: list[dict]) -> dict[str, dict]:
     """The analysis columns of ``frame`` (a :class:`~jamflow.io.runfile.Frame`) for each variant
     (keyword arguments of :func:`run_analysis`), by row key: what a frame whose contacts are
-    thinned away keeps, computed exactly as :func:`analyze_run` computes rows."""
+    thinned away keeps, computed exactly as :func:`analyze_run` computes rows.
+
+    Parameters
+    ----------
+    frame : jamflow.io.runfile.Frame
+        The frame, with its contacts.
+    attrs : dict
+        The run's attributes.
+    variants : list of dict
+        Keyword arguments of :func:`run_analysis`, one dict per analysis variant.
+
+    Returns
+    -------
+    dict
+        Row key -> the analysis columns of the frame under that variant.
+    """
     network = frame_network(frame)
     rows = {}
     for kw in variants:
@@ -155,6 +259,21 @@ def relaxation_columns(fmeta: dict, arrays: dict, params: dict) -> dict:
     recomputed from the stored contacts (:mod:`jamflow.io.forcebalance`) against the run's
     ``qs_tol``, and the relaxation time is relax_steps x the model's dt (the only relaxation
     dt there was).
+
+    Parameters
+    ----------
+    fmeta : dict
+        The frame's stored metadata.
+    arrays : dict
+        The frame's stored per-contact arrays (for the recomputed residuals).
+    params : dict
+        The run's parameter set (``qs_tol``, ``qs_tol_rel``, ``dt``).
+
+    Returns
+    -------
+    dict
+        ``force_balanced`` (bool), ``fmax_contacts``, ``tmax_contacts`` (force units
+        ε/σ and ε) and ``relax_time`` (time units).
     """
     if "fmax_contacts" in fmeta:
         out = {key: fmeta[key] for key in ("fmax_contacts", "tmax_contacts", "force_balanced")}
@@ -193,6 +312,31 @@ def analyze_run(
 
     A frame thinned by ``store_every`` contributes the row it recorded for these settings; a
     frame that recorded none is an error that names the settings it has.
+
+    Parameters
+    ----------
+    path : str or Path
+        The per-run HDF5 file (``jamflow simulate`` or ``jamflow ingest``).
+    labels : dict, optional
+        Extra constant columns for every row (``jamflow analyze --label KEY=VALUE``).
+    progress : bool
+        Show a progress bar over the frames.
+    **settings
+        The analysis settings above, by name.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per frame: the run's identity, the frame's strain and relaxation columns,
+        then the analysis columns (docs/guide/frame-table.md).
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` does not exist.
+    ValueError
+        If a thinned frame recorded no row for these settings, or a setting does not apply
+        (e.g. ``contact_gap`` without ``pseudo_mu``).
     """
     path = Path(path)
     if not path.exists():
