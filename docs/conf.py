@@ -38,6 +38,7 @@ extensions = [
     "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
     "jamflow_docs",  # %%bash cells shown as bash; the built pages' links and outputs checked
+    "module_summary",  # the summary table of a module page
 ]
 source_suffix = {".rst": "restructuredtext"}  # .md: MyST-NB's parser, notebook or not
 exclude_patterns = ["_build"]

@@ -49,8 +49,8 @@ from jamflow.analysis.rigidity._locality import spatial_order
 from jamflow.analysis.stress import kinetic_stress, pressure
 from jamflow.io.network import FINITE_FORCE, ContactNetwork
 
-#: pressure below which a quasi-static frame carries no finite forces (SI Fig. 5a: "finite
-#: forces being defined as P > 1e-7"): it is unjammed and has no percolating rigid cluster
+#: Pressure below which a quasi-static frame carries no finite forces, so it is unjammed and
+#: has no percolating rigid cluster (SI Fig. 5a defines finite forces as P > 1e-7).
 JAMMED_PRESSURE = FINITE_FORCE
 
 #: contact criteria of :meth:`jamflow.io.network.ContactNetwork.contact_mask`
