@@ -55,7 +55,7 @@ import numpy as np
 import pandas as pd
 from bench_relax import run_and_read, step_and_relax_input
 
-from jamflow.analysis import AnalysisParams, analyze_frame
+from jamflow.analysis import AnalysisParams, FrameAnalysis
 from jamflow.analysis.rattlers import default_rattler_rule
 from jamflow.analysis.run import analyze_run
 from jamflow.io.forcebalance import frame_balance
@@ -138,7 +138,10 @@ def per_step(ps, quench_dir: Path, quench: pd.DataFrame, step: float,
         restart = quench_dir / "restarts" / f"frame.{k - 1}.restart"
         text = step_and_relax_input(ps, restart, int(k), tols=(ps.qs_tol / 2,), step=step)
         stages, frame = run_and_read(text, work, ps)
-        row = analyze_frame(frame.network, analysis_params(ps)).row
+        # the campaign's own per-frame row (FrameAnalysis), so that a step's row follows the
+        # same rules as the whole runs' (analyze_run): no rigidity without finite forces
+        row = FrameAnalysis(analysis_params(ps)).single_frame(
+            {"protocol": "quasistatic"}, frame.network)
         rows.append(dict(finished=finished_by_quench(work),
             frame=k, strain=float(quench.strain[quench.frame == k].iloc[0]),
             relax_steps=stages[0][1] if stages[0][1] is not None else -1,
